@@ -1,0 +1,1 @@
+"""The `curinav` command line: one subcommand module per area."""

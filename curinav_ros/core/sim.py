@@ -1,0 +1,180 @@
+"""B robots on one map, each in its own episode, stepped together.
+
+``NavSim`` is the simulator core that the trainer's workers, the gymnasium
+environment and the ROS ``sim_node`` all use. B = 1 is the paper's setting;
+larger B amortises Python overhead over many robots.
+
+Seeding: robot ``i`` of ``reset(seed=s)`` gets its own generator seeded with
+``s + i`` and draws all its episodes from it, so robot ``i`` of a B-robot
+simulator behaves exactly like a 1-robot simulator reset with seed ``s + i``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from curinav_ros.core.config import SimConfig
+from curinav_ros.core.maps import OccupancyMap, load_map
+from curinav_ros.core.observation import make_observation, observation_size
+from curinav_ros.core.task import Episode, EpisodeSampler, compute_reward
+from curinav_ros.core.world import NUM_ACTIONS, World
+
+
+@dataclass
+class StepResult:
+    """Arrays over the B robots."""
+
+    obs: np.ndarray  # float32 (B, obs_size), the observation after the step
+    reward: np.ndarray  # float64 (B,), the extrinsic reward R_e
+    terminated: np.ndarray  # bool (B,): goal reached or collision
+    truncated: np.ndarray  # bool (B,): step cap reached (not terminal)
+    info: dict[str, np.ndarray]  # per-term rewards and outcome flags
+
+
+class NavSim:
+    def __init__(
+        self,
+        map_: str | OccupancyMap = "map1",
+        num_robots: int = 1,
+        config: SimConfig | None = None,
+        max_steps: int | None = None,
+    ) -> None:
+        if isinstance(num_robots, bool) or not isinstance(num_robots, (int, np.integer)) or num_robots < 1:
+            raise ValueError(f"num_robots must be an integer >= 1, got {num_robots!r}")
+        self.config = config or SimConfig()
+        grid = map_ if isinstance(map_, OccupancyMap) else load_map(map_)
+        self.world = World(grid, self.config.robot, self.config.laser)
+        self.sampler = EpisodeSampler(grid, self.config.robot, self.config.task)
+        self.num_robots = int(num_robots)
+        self.max_steps = self.config.task.max_steps_train if max_steps is None else int(max_steps)
+        if self.max_steps < 1:
+            raise ValueError(f"max_steps must be >= 1, got {max_steps!r}")
+        b = self.num_robots
+        self.pose = np.zeros((b, 3))  # x, y, heading
+        self.goal = np.zeros((b, 2))
+        self.steps = np.zeros(b, dtype=np.int64)
+        self.done = np.ones(b, dtype=bool)  # no episode until reset()
+        self.ranges = np.zeros((b, self.config.laser.num_beams))
+        self.obs = np.zeros((b, self.obs_size), dtype=np.float32)
+        self._rngs: list[np.random.Generator] = [np.random.default_rng() for _ in range(b)]
+
+    @property
+    def map(self) -> OccupancyMap:
+        return self.world.map
+
+    @property
+    def obs_size(self) -> int:
+        return observation_size(self.config.laser.num_beams)
+
+    # -- episodes ------------------------------------------------------------
+    def reset(self, seed: int | Sequence[int] | None = None) -> np.ndarray:
+        """Start a new episode for every robot; returns observations (B, obs_size)."""
+        b = self.num_robots
+        if seed is not None:
+            seeds = [int(seed) + i for i in range(b)] if np.isscalar(seed) else [int(s) for s in seed]
+            if len(seeds) != b:
+                raise ValueError(f"reset got {len(seeds)} seeds for {b} robots")
+            self._rngs = [np.random.default_rng(s) for s in seeds]
+        for i in range(b):
+            self._start(i, self.sampler.sample(self._rngs[i]))
+        return self._observe(np.arange(b))
+
+    def reset_done(self) -> np.ndarray:
+        """Start new episodes for the robots whose episode ended; returns all observations."""
+        ended = np.flatnonzero(self.done)
+        for i in ended.tolist():
+            self._start(i, self.sampler.sample(self._rngs[i]))
+        return self._observe(ended)
+
+    def set_episode(self, i: int, episode: Episode) -> np.ndarray:
+        """Put robot ``i`` into a given episode (fixed evaluation sets, user goals)."""
+        self._start(i, episode)
+        return self._observe(np.array([i]))
+
+    def set_goal(self, i: int, goal_x: float, goal_y: float) -> np.ndarray:
+        """Give robot ``i`` a new goal from where it stands (e.g. from RViz)."""
+        x, y, h = self.pose[i]
+        return self.set_episode(i, Episode(float(x), float(y), float(h), goal_x, goal_y))
+
+    def _start(self, i: int, ep: Episode) -> None:
+        self.pose[i] = (ep.x, ep.y, ep.heading)
+        self.goal[i] = (ep.goal_x, ep.goal_y)
+        self.steps[i] = 0
+        self.done[i] = False
+
+    def _observe(self, robots: np.ndarray | None = None) -> np.ndarray:
+        """Scan and observe all robots, or only ``robots``; returns all observations."""
+        if robots is None:
+            pose, goal = self.pose, self.goal
+        else:
+            pose, goal = self.pose[robots], self.goal[robots]
+        ranges = self.world.scan(pose[:, 0], pose[:, 1], pose[:, 2])
+        obs = make_observation(ranges, pose, goal, self.config.laser.max_range)
+        if robots is None:
+            self.ranges, self.obs = ranges, obs
+        else:
+            self.ranges[robots], self.obs[robots] = ranges, obs
+        return self.obs.copy()
+
+    # -- stepping ------------------------------------------------------------
+    def step(self, actions: np.ndarray | Sequence[int] | int) -> StepResult:
+        """Apply one discrete action (0 forward, 1 left, 2 right) per robot."""
+        actions = self._check_actions(actions)
+        forward, turn = self.world.action_motion(actions)
+        return self.step_motion(forward, turn)
+
+    def step_motion(self, forward: np.ndarray, turn: np.ndarray) -> StepResult:
+        """Step with a continuous motion per robot: turn (rad), then drive (m).
+
+        ``step`` is this with the paper's discrete actions; the ROS sim_node
+        uses it directly to integrate arbitrary Twists.
+        """
+        if self.done.any():
+            ended = np.flatnonzero(self.done).tolist()
+            raise RuntimeError(f"robots {ended} have no running episode; call reset() or reset_done()")
+        prev_xy = self.pose[:, :2].copy()
+        moved = self.world.move(self.pose[:, 0], self.pose[:, 1], self.pose[:, 2], forward, turn)
+        self.pose[:, 0] = moved.x
+        self.pose[:, 1] = moved.y
+        self.pose[:, 2] = moved.heading
+        self.steps += 1
+        r = compute_reward(
+            self.config.reward,
+            self.config.task.goal_radius,
+            prev_xy,
+            self.pose[:, :2],
+            self.pose[:, 2],
+            self.goal,
+            moved.collided,
+        )
+        terminated = r.reached | r.collided
+        truncated = (self.steps >= self.max_steps) & ~terminated
+        self.done = terminated | truncated
+        info = {
+            "r_main": r.main,
+            "r_position": r.position,
+            "r_orientation": r.orientation,
+            "reached": r.reached,
+            "collided": r.collided,
+            "steps": self.steps.copy(),
+        }
+        return StepResult(self._observe(), r.total, terminated, truncated, info)
+
+    def _check_actions(self, actions: np.ndarray | Sequence[int] | int) -> np.ndarray:
+        a = np.asarray(actions)
+        if a.ndim == 0:
+            a = a.reshape(1)
+        if a.shape != (self.num_robots,):
+            raise ValueError(f"expected {self.num_robots} actions, got shape {a.shape}")
+        if not np.issubdtype(a.dtype, np.integer):
+            if not np.all(np.equal(np.mod(a, 1), 0)):
+                raise ValueError(f"actions must be integers 0..{NUM_ACTIONS - 1}, got {a.tolist()}")
+            a = a.astype(np.int64)
+        bad = (a < 0) | (a >= NUM_ACTIONS)
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise ValueError(f"action {a[i]} of robot {i} is outside 0..{NUM_ACTIONS - 1}")
+        return a

@@ -1,0 +1,1 @@
+"""Framework adapters over the simulator core (gymnasium)."""
