@@ -1,0 +1,57 @@
+"""Shared test helpers: hand-built map_server maps written into ``tmp_path``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+
+def write_map(
+    directory: Path,
+    occupied: np.ndarray,
+    resolution: float = 0.01,
+    name: str = "handmade",
+    origin: tuple[float, float] = (0.0, 0.0),
+) -> Path:
+    """Write a binary PGM + map_server YAML; returns the YAML path.
+
+    ``occupied[r, c]`` is True for walls with row 0 at the *bottom* (y up, as in
+    ``OccupancyMap``); the image is flipped so its first row is the top.
+    """
+    occupied = np.asarray(occupied, dtype=bool)
+    height, width = occupied.shape
+    pixels = np.where(occupied[::-1], 0, 254).astype(np.uint8)
+    pgm = directory / f"{name}.pgm"
+    pgm.write_bytes(f"P5\n{width} {height}\n255\n".encode() + pixels.tobytes())
+    yml = directory / f"{name}.yaml"
+    yml.write_text(
+        f"image: {pgm.name}\nmode: trinary\nresolution: {resolution}\n"
+        f"origin: [{origin[0]}, {origin[1]}, 0.0]\nnegate: 0\n"
+        "occupied_thresh: 0.65\nfree_thresh: 0.25\n"
+    )
+    return yml
+
+
+def box(width_m: float, height_m: float, wall_m: float = 0.1, resolution: float = 0.01) -> np.ndarray:
+    """Occupancy (row 0 at bottom) of a free rectangle surrounded by walls ``wall_m`` thick.
+
+    Free space is x in [wall_m, wall_m + width_m], y in [wall_m, wall_m + height_m].
+    """
+    w = int(round(wall_m / resolution))
+    cols = int(round(width_m / resolution)) + 2 * w
+    rows = int(round(height_m / resolution)) + 2 * w
+    occ = np.ones((rows, cols), dtype=bool)
+    occ[w : rows - w, w : cols - w] = False
+    return occ
+
+
+@pytest.fixture
+def make_map(tmp_path: Path):
+    """Factory fixture: ``make_map(occupied, resolution=..., name=...) -> yaml path``."""
+
+    def factory(occupied: np.ndarray, resolution: float = 0.01, name: str = "handmade", **kw) -> Path:
+        return write_map(tmp_path, occupied, resolution=resolution, name=name, **kw)
+
+    return factory
