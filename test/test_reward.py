@@ -231,3 +231,22 @@ def test_random_driving_never_crosses_thin_wall(thin_wall_map):
         # a new goal is always on the robot's own side (each side is its own component)
         np.testing.assert_array_equal(sim.goal[:, 0] > 1.105, side)
     assert ends > 0  # the robots did run into walls
+
+
+def test_compiled_reward_matches_numpy_statement():
+    from curinav_ros.core.task import compute_reward_numpy
+
+    rng = np.random.default_rng(0)
+    for b in (1, 5, 200):
+        prev = rng.uniform(0, 5, (b, 2))
+        new = prev + rng.choice([0, 1], (b, 1)) * rng.normal(0, 0.06, (b, 2))
+        heading = rng.uniform(-10, 10, b)
+        goal = prev + rng.normal(0, 0.3, (b, 2))
+        collided = rng.random(b) < 0.2
+        fast = compute_reward(CFG, GOAL_RADIUS, prev, new, heading, goal, collided)
+        ref = compute_reward_numpy(CFG, GOAL_RADIUS, prev, new, heading, goal, collided)
+        for name in ("main", "position", "reached", "collided"):
+            np.testing.assert_array_equal(getattr(fast, name), getattr(ref, name), err_msg=name)
+        # arctan2 may differ in the last bit between numpy's SIMD code and libm
+        np.testing.assert_allclose(fast.orientation, ref.orientation, rtol=0, atol=1e-14)
+        np.testing.assert_allclose(fast.total, ref.total, rtol=0, atol=1e-15)

@@ -106,3 +106,27 @@ def test_sim_accepts_occupancy_map_and_config(hall):
     sim = NavSim(load_map(hall), config=cfg)
     sim.set_episode(0, Episode(1.0, 1.0, 0.0, 1.55, 1.0))
     assert sim.step([0]).info["reached"][0]  # 0.55 -> 0.49 m < 0.5 m
+
+
+def test_compiled_observation_matches_numpy_statement():
+    from curinav_ros.core.observation import make_observation_numpy
+
+    rng = np.random.default_rng(1)
+    for lead in [(), (1,), (33,), (2, 3)]:
+        ranges = rng.uniform(-1.0, 9.0, lead + (72,))
+        ranges[..., 5] = np.inf
+        pose = rng.uniform(-5.0, 5.0, lead + (3,)) * [1, 1, 3]
+        goal = rng.uniform(-5.0, 5.0, lead + (2,))
+        fast = make_observation(ranges, pose, goal, 7.0)
+        ref = make_observation_numpy(ranges, pose, goal, 7.0)
+        assert fast.shape == ref.shape == lead + (75,) and fast.dtype == np.float32
+        np.testing.assert_array_equal(fast[..., :72], ref[..., :72])
+        np.testing.assert_allclose(fast, ref, rtol=0, atol=1e-7)
+        assert fast[..., 5].max() == 1.0 and fast[..., :72].min() >= 0.0
+    # a shared goal broadcasts; an out= array is filled in place
+    ranges, pose = rng.uniform(0, 7, (4, 72)), rng.uniform(0, 5, (4, 3))
+    out = np.zeros((4, 75), dtype=np.float32)
+    assert make_observation(ranges, pose, np.array([1.0, 2.0]), 7.0, out=out) is out
+    np.testing.assert_allclose(
+        out, make_observation_numpy(ranges, pose, np.tile([1.0, 2.0], (4, 1)), 7.0), atol=1e-7
+    )

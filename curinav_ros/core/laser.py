@@ -19,16 +19,19 @@ _PARALLEL_EPS = 1e-15
 
 @njit(cache=True, fastmath=False)
 def _cast(
-    xs, ys, headings, angles, max_range,
+    xs, ys, headings, beam_cos, beam_sin, max_range,
     seg, x0, y0, cell, nx, ny, cell_start, cell_items, out,
 ):  # pragma: no cover - compiled
     for b in range(xs.shape[0]):
         px = xs[b]
         py = ys[b]
-        for k in range(angles.shape[0]):
-            a = headings[b] + angles[k]
-            dx = np.cos(a)
-            dy = np.sin(a)
+        ch = np.cos(headings[b])
+        sh = np.sin(headings[b])
+        for k in range(beam_cos.shape[0]):
+            # direction of heading + beam angle k, by rotating the beam's unit
+            # vector (two trig calls per pose instead of two per beam)
+            dx = ch * beam_cos[k] - sh * beam_sin[k]
+            dy = sh * beam_cos[k] + ch * beam_sin[k]
             best = max_range
             ix = int(np.floor((px - x0) / cell))
             iy = int(np.floor((py - y0) / cell))
@@ -93,18 +96,22 @@ def cast_rays(
     beam_angles: np.ndarray,
     max_range: float,
     out: np.ndarray | None = None,
+    beam_trig: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> np.ndarray:
     """Ranges (B, beams) from B poses; beams at ``heading + beam_angles``.
 
     A beam that hits nothing within ``max_range`` reads ``max_range``.
+    ``beam_trig`` = (cos, sin) of ``beam_angles``, if the caller keeps them.
     """
     x = np.ascontiguousarray(x, dtype=np.float64)
     y = np.ascontiguousarray(y, dtype=np.float64)
     heading = np.ascontiguousarray(heading, dtype=np.float64)
     if out is None:
         out = np.empty((x.shape[0], beam_angles.shape[0]), dtype=np.float64)
+    if beam_trig is None:
+        beam_trig = (np.cos(beam_angles), np.sin(beam_angles))
     _cast(
-        x, y, heading, beam_angles, float(max_range),
+        x, y, heading, beam_trig[0], beam_trig[1], float(max_range),
         grid.segments, grid.x0, grid.y0, grid.cell, grid.nx, grid.ny,
         grid.cell_start, grid.cell_items, out,
     )

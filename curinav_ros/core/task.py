@@ -16,7 +16,7 @@ from numba import njit
 
 from curinav_ros.core.config import RewardConfig, RobotConfig, TaskConfig
 from curinav_ros.core.maps import MapError, OccupancyMap
-from curinav_ros.core.world import wrap_angle
+from curinav_ros.core.world import wrap_angle, wrap_scalar
 
 
 def clear_cells(grid: OccupancyMap, clearance: float) -> np.ndarray:
@@ -154,7 +154,76 @@ def compute_reward(
     goal_xy: np.ndarray,
     collided: np.ndarray,
 ) -> Reward:
-    """Extrinsic reward of a step from ``prev_xy`` to ``new_xy`` (arrays (B, 2))."""
+    """Extrinsic reward of a step from ``prev_xy`` to ``new_xy`` (arrays (B, 2)).
+
+    One compiled loop over the robots: at B = 1 a chain of ~20 numpy calls on
+    1-element arrays cost more than the rest of a simulator step.
+    """
+    n = prev_xy.shape[0]
+    total = np.empty(n)
+    main = np.empty(n)
+    position = np.empty(n)
+    orientation = np.empty(n)
+    reached = np.empty(n, dtype=np.bool_)
+    _reward_kernel(
+        np.asarray(prev_xy, dtype=np.float64),
+        np.asarray(new_xy, dtype=np.float64),
+        np.asarray(heading, dtype=np.float64),
+        np.asarray(goal_xy, dtype=np.float64),
+        np.asarray(collided, dtype=np.bool_),
+        np.array([
+            goal_radius, cfg.r_collision, cfg.r_reach, cfg.lambda_g,
+            cfg.r_position, cfg.lambda_p, cfg.lambda_w,
+        ]),
+        total, main, position, orientation, reached,
+    )
+    return Reward(total, main, position, orientation, reached, np.asarray(collided, dtype=bool))
+
+
+@njit(cache=True)
+def _reward_kernel(
+    prev_xy, new_xy, heading, goal_xy, collided, params, total, main, position, orientation, reached
+):  # pragma: no cover - compiled
+    goal_radius, r_collision, r_reach, lambda_g, r_position, lambda_p, lambda_w = (
+        params[0], params[1], params[2], params[3], params[4], params[5], params[6],
+    )
+    for b in range(prev_xy.shape[0]):
+        gx = goal_xy[b, 0]
+        gy = goal_xy[b, 1]
+        px = prev_xy[b, 0]
+        py = prev_xy[b, 1]
+        nx = new_xy[b, 0]
+        ny = new_xy[b, 1]
+        d_prev = np.hypot(gx - px, gy - py)
+        d_new = np.hypot(gx - nx, gy - ny)
+        hit = collided[b]
+        reach = (d_new <= goal_radius) and not hit  # a collision ends the episode first
+        if hit:
+            m = r_collision
+        elif reach:
+            m = r_reach
+        else:
+            m = lambda_g * (d_prev - d_new)
+        p = r_position if (nx == px and ny == py) else 0.0
+        bearing = np.arctan2(gy - ny, gx - nx)
+        o = -abs(wrap_scalar(bearing - heading[b]))
+        reached[b] = reach
+        main[b] = m
+        position[b] = p
+        orientation[b] = o
+        total[b] = m + lambda_p * p + lambda_w * o
+
+
+def compute_reward_numpy(
+    cfg: RewardConfig,
+    goal_radius: float,
+    prev_xy: np.ndarray,
+    new_xy: np.ndarray,
+    heading: np.ndarray,
+    goal_xy: np.ndarray,
+    collided: np.ndarray,
+) -> Reward:
+    """Plain-numpy statement of ``compute_reward`` (the reference the tests compare to)."""
     d_prev = np.hypot(goal_xy[:, 0] - prev_xy[:, 0], goal_xy[:, 1] - prev_xy[:, 1])
     d_new = np.hypot(goal_xy[:, 0] - new_xy[:, 0], goal_xy[:, 1] - new_xy[:, 1])
     reached = (d_new <= goal_radius) & ~collided  # a collision ends the episode first

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pymunk
+from numba import njit
 
 from curinav_ros.core.config import LaserConfig, RobotConfig
 from curinav_ros.core.laser import cast_rays
@@ -31,6 +32,12 @@ INDEX_CELL = 0.1
 def wrap_angle(a: np.ndarray | float) -> np.ndarray | float:
     """Wrap to [-pi, pi)."""
     return (np.asarray(a) + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@njit(cache=True)
+def wrap_scalar(a: float) -> float:  # pragma: no cover - compiled
+    """``wrap_angle`` for one float inside compiled code (same formula, same result)."""
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
 @dataclass
@@ -56,6 +63,7 @@ class World:
         self.segments = wall_segments(grid)
         self.index = SegmentGrid.build(self.segments, INDEX_CELL)
         self.beam_angles = np.asarray(self.laser.beam_angles(), dtype=np.float64)
+        self._beam_trig = (np.cos(self.beam_angles), np.sin(self.beam_angles))
         self.space = pymunk.Space()
         shapes = [
             pymunk.Segment(self.space.static_body, (ax, ay), (bx, by), 0.0)
@@ -63,11 +71,19 @@ class World:
         ]
         self.space.add(*shapes)
         self._filter = pymunk.ShapeFilter()
+        # (forward m, turn rad) per discrete action, indexed by the action number
+        self._forward_of = np.zeros(NUM_ACTIONS)
+        self._forward_of[FORWARD] = self.robot.forward_step
+        self._turn_of = np.zeros(NUM_ACTIONS)
+        self._turn_of[TURN_LEFT] = self.robot.turn_step
+        self._turn_of[TURN_RIGHT] = -self.robot.turn_step
 
     # -- sensing -------------------------------------------------------------
     def scan(self, x: np.ndarray, y: np.ndarray, heading: np.ndarray) -> np.ndarray:
         """Laser ranges (B, num_beams) in metres, clipped to [0, max_range]."""
-        return cast_rays(self.index, x, y, heading, self.beam_angles, self.laser.max_range)
+        return cast_rays(
+            self.index, x, y, heading, self.beam_angles, self.laser.max_range, beam_trig=self._beam_trig
+        )
 
     # -- collisions ----------------------------------------------------------
     def in_collision(self, x: float, y: float) -> bool:
@@ -108,10 +124,4 @@ class World:
 
     def action_motion(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(forward m, turn rad) of each discrete action."""
-        forward = np.where(actions == FORWARD, self.robot.forward_step, 0.0)
-        turn = np.where(
-            actions == TURN_LEFT,
-            self.robot.turn_step,
-            np.where(actions == TURN_RIGHT, -self.robot.turn_step, 0.0),
-        )
-        return forward, turn
+        return self._forward_of[actions], self._turn_of[actions]
