@@ -134,3 +134,18 @@ def test_observation_carries_scaled_ranges(make_map):
     np.testing.assert_allclose(obs[:72], ranges / 7.0, rtol=1e-6)
     # goal 0.5 m straight ahead: distance / 7, sin(bearing) = 0, cos(bearing) = 1
     np.testing.assert_allclose(obs[72:], [0.5 / 7.0, 0.0, 1.0], atol=1e-7)
+
+
+@pytest.mark.parametrize("name", ["map1", "map2"])
+def test_index_cell_size_does_not_change_ranges(name):
+    from curinav_ros.core.walls import SegmentGrid
+
+    world = World(load_map(name))
+    rng = np.random.default_rng(5)
+    sampler = EpisodeSampler(world.map, RobotConfig(), TaskConfig())
+    eps = [sampler.sample(rng) for _ in range(300)]
+    x, y, h = (np.array([getattr(e, k) for e in eps]) for k in ("x", "y", "heading"))
+    ranges = world.scan(x, y, h)
+    for cell in (0.05, 0.13, 0.4):
+        world.index = SegmentGrid.build(world.segments, cell)
+        np.testing.assert_array_equal(world.scan(x, y, h), ranges, err_msg=f"cell {cell}")

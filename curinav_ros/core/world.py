@@ -25,8 +25,17 @@ NUM_ACTIONS = 3
 ACTION_NAMES = ("forward", "left", "right")
 
 # Grid cell (m) of the laser's acceleration index: a speed knob, not a method
-# parameter; any value gives the same ranges.
-INDEX_CELL = 0.1
+# parameter; any value gives the same ranges. Few long walls favour big cells
+# (fewer cells to walk), many short ones (angled walls drawn as pixel
+# staircases) small cells (fewer segments to test per cell), so the cell is
+# half the side of the square holding one segment on average, within bounds.
+INDEX_CELL_MIN, INDEX_CELL_MAX = 0.05, 0.3
+
+
+def index_cell(grid: OccupancyMap, num_segments: int) -> float:
+    width, height = grid.size_m
+    cell = 0.5 * math.sqrt(width * height / max(num_segments, 1))
+    return min(max(cell, INDEX_CELL_MIN), INDEX_CELL_MAX)
 
 
 def wrap_angle(a: np.ndarray | float) -> np.ndarray | float:
@@ -61,7 +70,7 @@ class World:
         self.robot = robot or RobotConfig()
         self.laser = laser or LaserConfig()
         self.segments = wall_segments(grid)
-        self.index = SegmentGrid.build(self.segments, INDEX_CELL)
+        self.index = SegmentGrid.build(self.segments, index_cell(grid, len(self.segments)))
         self.beam_angles = np.asarray(self.laser.beam_angles(), dtype=np.float64)
         self._beam_trig = (np.cos(self.beam_angles), np.sin(self.beam_angles))
         self.space = pymunk.Space()

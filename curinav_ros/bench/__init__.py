@@ -1,0 +1,1 @@
+"""Speed measurements of the simulator (and, later, trainer and policy)."""

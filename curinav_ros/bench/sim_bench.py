@@ -1,0 +1,121 @@
+"""Simulator speed: laser scans/s, env steps/s at B=1, robot-steps/s at B=B.
+
+Single process, single thread. Every measurement runs a warm-up first (numba
+is compiled or loaded from its cache before any clock starts) and then loops
+in chunks until ``seconds`` have passed. The naive laser is the obvious
+alternative to ours: one pymunk ``segment_query_first`` per beam (72 per scan)
+against the same wall segments, in the same pymunk space the collisions use.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+
+import numpy as np
+import pymunk
+
+from curinav_ros.core import NavSim, World
+
+
+def _rate(fn: Callable[[], int], seconds: float) -> tuple[float, float]:
+    """Units per wall-clock second and per CPU second of this process, of ``fn``
+    (which does some work and returns how many units). On a shared machine the
+    CPU-time rate is the steadier of the two."""
+    fn()  # warm-up
+    done = 0
+    start, cpu_start = time.perf_counter(), time.process_time()
+    while True:
+        done += fn()
+        elapsed = time.perf_counter() - start
+        if elapsed >= seconds:
+            cpu = max(time.process_time() - cpu_start, 1e-9)
+            return done / elapsed, done / cpu
+
+
+def naive_scan(world: World, x: float, y: float, heading: float) -> np.ndarray:
+    """Reference laser: one pymunk segment query per beam."""
+    max_range = world.laser.max_range
+    shape_filter = pymunk.ShapeFilter()
+    out = np.empty(world.beam_angles.shape[0])
+    for k, a in enumerate((heading + world.beam_angles).tolist()):
+        end = (x + max_range * math.cos(a), y + max_range * math.sin(a))
+        hit = world.space.segment_query_first((x, y), end, 0.0, shape_filter)
+        out[k] = max_range if hit is None else hit.alpha * max_range
+    return out
+
+
+def _poses(sim: NavSim, n: int, seed: int) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    rng = np.random.default_rng(seed)
+    eps = [sim.sampler.sample(rng) for _ in range(n)]
+    return [(np.array([e.x]), np.array([e.y]), np.array([e.heading])) for e in eps]
+
+
+def _stepper(sim: NavSim, seed: int, chunk: int) -> Callable[[], int]:
+    """Random actions, reset_done() on ended episodes; returns robot-steps done."""
+    rng = np.random.default_rng(seed)
+    sim.reset(seed=seed)
+    b = sim.num_robots
+    actions = rng.integers(0, 3, size=(4096, b))
+    state = {"t": 0}
+
+    def run() -> int:
+        t = state["t"]
+        for _ in range(chunk):
+            r = sim.step(actions[t])
+            t = (t + 1) % 4096
+            if r.terminated.any() or r.truncated.any():
+                sim.reset_done()
+        state["t"] = t
+        return chunk * b
+
+    return run
+
+
+def bench_sim(
+    map_name: str = "map1", seconds: float = 2.0, batch: int = 64, seed: int = 0
+) -> dict[str, float]:
+    """Measure the simulator; returns a dict of rates (per second) and a sanity diff."""
+    sim1 = NavSim(map_name, num_robots=1)
+    world = sim1.world
+    poses = _poses(sim1, 512, seed)
+
+    # Fast and naive lasers must agree before their speeds mean anything.
+    diff = 0.0
+    for x, y, h in poses[:32]:
+        fast = world.scan(x, y, h)[0]
+        diff = max(diff, float(np.max(np.abs(fast - naive_scan(world, x[0], y[0], h[0])))))
+
+    def fast_scans() -> int:
+        for x, y, h in poses:
+            world.scan(x, y, h)
+        return len(poses)
+
+    def naive_scans() -> int:
+        for x, y, h in poses[:64]:
+            naive_scan(world, x[0], y[0], h[0])
+        return 64
+
+    laser, laser_cpu = _rate(fast_scans, seconds)
+    naive, naive_cpu = _rate(naive_scans, seconds)
+    steps1, steps1_cpu = _rate(_stepper(sim1, seed, 500), seconds)
+    simb = NavSim(map_name, num_robots=batch)
+    steps_b, steps_b_cpu = _rate(_stepper(simb, seed, 20), seconds)
+    return {
+        # per wall-clock second
+        "laser_scans_per_s": laser,
+        "naive_laser_scans_per_s": naive,
+        "laser_speedup": laser / naive,
+        "env_steps_per_s_b1": steps1,
+        "robot_steps_per_s_batch": steps_b,
+        # per CPU second of this process
+        "laser_scans_per_cpu_s": laser_cpu,
+        "naive_laser_scans_per_cpu_s": naive_cpu,
+        "laser_speedup_cpu": laser_cpu / naive_cpu,
+        "env_steps_per_cpu_s_b1": steps1_cpu,
+        "robot_steps_per_cpu_s_batch": steps_b_cpu,
+        "laser_max_abs_diff_m": diff,
+        "batch": float(batch),
+        "wall_segments": float(world.segments.shape[0]),
+    }

@@ -1,0 +1,64 @@
+"""`curinav bench <what>`: speed measurements.
+
+Each benchmark is one entry of ``BENCHMARKS``: name -> (help text, function
+that fills in its own sub-subparser and sets ``func``). Add ``train`` or
+``policy`` by writing such a function and adding it to the dict.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable
+
+Registrar = Callable[[argparse.ArgumentParser], None]
+
+
+def _add_sim(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--map", default="map1", help="bundled map name or map_server YAML (default map1)")
+    parser.add_argument(
+        "--seconds", type=float, default=2.0, help="duration of each measurement, s (default 2)"
+    )
+    parser.add_argument("--batch", type=int, default=64, help="robots in the batched run (default 64)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of poses and actions (default 0)")
+    parser.set_defaults(func=_run_sim)
+
+
+def _run_sim(args: argparse.Namespace) -> int:
+    from curinav_ros.bench.sim_bench import bench_sim
+
+    if not args.seconds > 0:
+        raise ValueError(f"--seconds must be > 0, got {args.seconds}")
+    if args.batch < 1:
+        raise ValueError(f"--batch must be >= 1, got {args.batch}")
+    r = bench_sim(args.map, seconds=args.seconds, batch=args.batch, seed=args.seed)
+    batch = int(r["batch"])
+    rows = [
+        ("laser scans/s (World.scan, B=1 calls, 72 beams)", "laser_scans_per_s", "laser_scans_per_cpu_s"),
+        ("naive laser scans/s (pymunk query x72)", "naive_laser_scans_per_s", "naive_laser_scans_per_cpu_s"),
+        ("laser speed-up fast/naive", "laser_speedup", "laser_speedup_cpu"),
+        ("env steps/s, B=1 (NavSim.step + reset_done)", "env_steps_per_s_b1", "env_steps_per_cpu_s_b1"),
+        (f"robot-steps/s, B={batch}", "robot_steps_per_s_batch", "robot_steps_per_cpu_s_batch"),
+    ]
+    print(
+        f"curinav bench sim: map {args.map} ({int(r['wall_segments'])} wall segments), "
+        f"{args.seconds:g} s per measurement, 1 process"
+    )
+    width = max(len(name) for name, _, _ in rows)
+    print(f"  {'':<{width}}  {'per wall s':>12}  {'per CPU s':>12}")
+    for name, wall, cpu in rows:
+        fmt = "{:,.1f}x" if "speed-up" in name else "{:,.0f}"
+        print(f"  {name:<{width}}  {fmt.format(r[wall]):>12}  {fmt.format(r[cpu]):>12}")
+    print(f"  (fast and naive laser agree to {r['laser_max_abs_diff_m']:.1e} m)")
+    return 0
+
+
+BENCHMARKS: dict[str, tuple[str, Registrar]] = {
+    "sim": ("simulator speed: laser, env steps at B=1 and batched", _add_sim),
+}
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser("bench", help="speed measurements")
+    sub = parser.add_subparsers(dest="bench", required=True, metavar="WHAT")
+    for name, (help_text, register) in BENCHMARKS.items():
+        register(sub.add_parser(name, help=help_text, description=help_text))
