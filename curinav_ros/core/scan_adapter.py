@@ -1,0 +1,232 @@
+"""Adapt any planar laser scan to the beams a model was trained on.
+
+Pure numpy (no rclpy): the ROS policy node converts a LaserScan into the plain
+numbers below, calls :meth:`ScanAdapter.adapt`, and feeds the result to
+:func:`curinav_ros.core.observation.make_observation` -- the same function the
+simulator uses.
+
+Per source reading (REP 117):
+
+- finite and within ``[range_min, range_max]``: a measurement;
+- ``+inf`` or above ``range_max``: nothing in range -> the model's ``max_range``;
+- ``-inf`` or below ``range_min``: too close -> ``0`` (an obstacle touching the
+  sensor). Some drivers report invalid returns as ``0.0``; for those set
+  ``below_min_is_obstacle=False`` and such readings count as unknown instead;
+- ``NaN``: invalid -> unknown.
+
+Resampling: target beam ``j`` (angle ``angle_min + j * increment`` of the
+model's field) takes the *minimum* of the known readings whose angle, wrapped
+to [-pi, pi), lies within half a model increment of it (min-pooling keeps thin
+obstacles). A scanner coarser than the model leaves some target beams with no
+reading in that window; they take the source beam whose own footprint (half a
+*source* increment) covers the target angle. Target beams outside the
+scanner's field (a scanner narrower than the model's field) are unknown.
+
+Unknown beams (all their readings NaN, or outside the field) get values
+"without fake obstacles or fake free space":
+
+1. hold: the beam's last known value, if it is at most ``max_hold_scans`` scans
+   old (a dropout for a frame or two; the robot moves at most a few cm per
+   scan, so the old value is still close to the truth);
+2. else fill: linear interpolation between the nearest known beams on either
+   side (by beam index), or the nearest known beam's value at the edge of the
+   field. The filled value always lies between the values the scanner actually
+   measured next to the gap, so it neither invents an obstacle closer than its
+   neighbours nor free space deeper than them.
+
+A scan with no known beam at all cannot be adapted (:class:`ScanError`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from curinav_ros.core.config import LaserConfig
+
+
+class ScanError(ValueError):
+    """A scan cannot be used; the message says what is wrong with it."""
+
+
+@dataclass(frozen=True)
+class ScanAdapterConfig:
+    # Scans an unknown beam may keep its last known value before it is filled
+    # from its neighbours instead.
+    max_hold_scans: int = 5
+    # True: a reading below range_min (or -inf) is an obstacle at 0 m (REP 117).
+    # False: it is unknown (drivers that report "no return" as 0.0).
+    below_min_is_obstacle: bool = True
+    # Tolerated mismatch between len(ranges) and the beams the angle fields describe.
+    length_tolerance: int = 1
+
+
+@dataclass(frozen=True)
+class ScanGeometry:
+    """The angle fields of a scan (radians), as in sensor_msgs/LaserScan."""
+
+    num_readings: int
+    angle_min: float
+    angle_max: float
+    angle_increment: float
+
+
+@dataclass
+class AdaptedScan:
+    ranges: np.ndarray  # float64 (num_beams,), metres in [0, max_range], no NaN
+    unknown: np.ndarray  # bool (num_beams,): no usable reading in this scan
+    held: np.ndarray  # bool: unknown, value held from an earlier scan
+    filled: np.ndarray  # bool: unknown, value filled from neighbouring beams
+
+
+@dataclass(frozen=True)
+class _Plan:
+    """Which source readings feed which target beam, for one scan geometry."""
+
+    geometry: ScanGeometry
+    src_index: np.ndarray  # source readings that fall in some target window, sorted by target
+    src_target: np.ndarray  # their target beam, same length (non-decreasing)
+    fallback: np.ndarray  # per target beam: source index covering it when its window is empty, or -1
+    covered: np.ndarray  # bool per target beam: inside the scanner's field
+    field_deg: float  # the scanner's field of view
+
+
+class ScanAdapter:
+    """Resamples scans to ``laser``'s beams; keeps per-beam memory for held values."""
+
+    def __init__(self, laser: LaserConfig, config: ScanAdapterConfig | None = None) -> None:
+        self.laser = laser
+        self.config = config or ScanAdapterConfig()
+        self.target_angles = np.asarray(laser.beam_angles(), dtype=np.float64)
+        self._plan: _Plan | None = None
+        self._last = np.full(laser.num_beams, np.nan)  # last known value per target beam
+        self._age = np.zeros(laser.num_beams, dtype=np.int64)  # scans since it was known
+
+    # -- geometry -------------------------------------------------------------
+    def plan_for(self, geometry: ScanGeometry) -> _Plan:
+        """The (cached) resampling plan of ``geometry``; raises ScanError if it is malformed."""
+        if self._plan is not None and self._plan.geometry == geometry:
+            return self._plan
+        self._plan = self._make_plan(geometry)
+        return self._plan
+
+    def coverage(self, geometry: ScanGeometry) -> tuple[int, float]:
+        """(target beams inside the scanner's field, scanner field of view in degrees)."""
+        plan = self.plan_for(geometry)
+        return int(plan.covered.sum()), plan.field_deg
+
+    def _make_plan(self, g: ScanGeometry) -> _Plan:
+        for name in ("angle_min", "angle_max", "angle_increment"):
+            if not math.isfinite(getattr(g, name)):
+                raise ScanError(f"{name} is {getattr(g, name)}, not a finite angle")
+        if g.num_readings == 0:
+            raise ScanError("ranges is empty")
+        inc = g.angle_increment
+        if inc == 0.0:
+            raise ScanError("angle_increment is 0")
+        span = g.angle_max - g.angle_min
+        if span != 0.0 and (span > 0) != (inc > 0):
+            raise ScanError(
+                f"angle_increment {inc:g} has the wrong sign for angle_min {g.angle_min:g} "
+                f"-> angle_max {g.angle_max:g}"
+            )
+        expected = int(round(span / inc)) + 1
+        if abs(expected - g.num_readings) > self.config.length_tolerance:
+            raise ScanError(
+                f"ranges has {g.num_readings} values but angle_min/angle_max/angle_increment "
+                f"({g.angle_min:g}, {g.angle_max:g}, {inc:g}) describe {expected} beams"
+            )
+        n_target = self.laser.num_beams
+        t_inc = self.laser.angle_increment
+        t0 = self.laser.angle_min
+        src = g.angle_min + inc * np.arange(g.num_readings)
+        full_circle = abs(inc) * g.num_readings >= 2.0 * math.pi - 1e-9  # each reading covers one increment
+        wrapped = (src + math.pi) % (2.0 * math.pi) - math.pi
+        # Min-pooling windows: the target beam nearest to each reading, if within half a step.
+        j = np.rint((wrapped - t0) / t_inc).astype(np.int64)
+        inside = (j >= 0) & (j < n_target)
+        inside &= np.abs(wrapped - (t0 + j * t_inc)) <= 0.5 * t_inc + 1e-12
+        src_index = np.flatnonzero(inside)
+        src_target = j[src_index]
+        order = np.argsort(src_target, kind="stable")
+        src_index, src_target = src_index[order], src_target[order]
+        # Fallback for empty windows: the reading whose footprint covers the target angle.
+        has_window = np.zeros(n_target, dtype=bool)
+        has_window[src_target] = True
+        fallback = np.full(n_target, -1, dtype=np.int64)
+        for t in np.flatnonzero(~has_window).tolist():
+            diff = (self.target_angles[t] - wrapped + math.pi) % (2.0 * math.pi) - math.pi
+            k = int(np.argmin(np.abs(diff)))
+            if abs(diff[k]) <= 0.5 * abs(inc) + 1e-12:
+                fallback[t] = k
+        covered = has_window | (fallback >= 0)
+        field_deg = 360.0 if full_circle else math.degrees(abs(inc) * (g.num_readings - 1))
+        return _Plan(g, src_index, src_target, fallback, covered, field_deg)
+
+    # -- adaptation -----------------------------------------------------------
+    def reset_memory(self) -> None:
+        """Forget held values (e.g. after the robot was moved by hand)."""
+        self._last[:] = np.nan
+        self._age[:] = 0
+
+    def adapt(
+        self,
+        ranges: np.ndarray,
+        angle_min: float,
+        angle_max: float,
+        angle_increment: float,
+        range_min: float,
+        range_max: float,
+    ) -> AdaptedScan:
+        """The scan resampled to the model's beams (see the module docstring)."""
+        ranges = np.asarray(ranges, dtype=np.float64).reshape(-1)
+        plan = self.plan_for(
+            ScanGeometry(int(ranges.shape[0]), float(angle_min), float(angle_max), float(angle_increment))
+        )
+        if not (math.isfinite(range_max) and range_max > 0.0):
+            raise ScanError(f"range_max is {range_max}, not a positive distance")
+        if not (math.isfinite(range_min) and 0.0 <= range_min <= range_max):
+            raise ScanError(f"range_min is {range_min}, not in [0, range_max={range_max}]")
+        max_range = self.laser.max_range
+        values = ranges.copy()
+        known = ~np.isnan(values)
+        far = known & (values > range_max)  # includes +inf
+        near = known & (values < range_min)  # includes -inf
+        values[far] = max_range
+        if self.config.below_min_is_obstacle:
+            values[near] = 0.0
+        else:
+            known &= ~near
+        np.clip(values, 0.0, max_range, out=values)
+
+        n_target = self.laser.num_beams
+        out = np.full(n_target, np.inf)
+        sel = plan.src_index[known[plan.src_index]]
+        if sel.size:
+            tgt = plan.src_target[known[plan.src_index]]
+            np.minimum.at(out, tgt, values[sel])
+        fb = plan.fallback
+        use_fb = (fb >= 0) & np.isinf(out)
+        if use_fb.any():
+            k = fb[use_fb]
+            out[use_fb] = np.where(known[k], values[k], np.inf)
+        unknown = np.isinf(out)  # no known reading reached this beam
+        if unknown.all():
+            raise ScanError(
+                "no usable reading in the model's field of view "
+                f"({self.laser.fov_deg:g} deg): every beam there is NaN or outside the scan"
+            )
+
+        # Memory of known values for holding.
+        self._age += 1
+        self._last[~unknown] = out[~unknown]
+        self._age[~unknown] = 0
+        held = unknown & ~np.isnan(self._last) & (self._age <= self.config.max_hold_scans)
+        out[held] = self._last[held]
+        filled = unknown & ~held
+        if filled.any():
+            good = np.flatnonzero(~unknown)
+            out[filled] = np.interp(np.flatnonzero(filled), good, out[good])
+        return AdaptedScan(out, unknown, held, filled)

@@ -1,0 +1,191 @@
+"""Conversions between ROS messages and the core's plain types (numpy, floats).
+
+The nodes stay thin: a callback turns its message into plain numbers here,
+calls the core, and builds the outgoing message here.
+"""
+
+from __future__ import annotations
+
+import array
+import json
+import math
+from typing import Any
+
+import numpy as np
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import PoseStamped, TransformStamped, Twist, TwistStamped
+from nav_msgs.msg import OccupancyGrid, Odometry
+from sensor_msgs.msg import LaserScan
+from std_msgs.msg import String
+
+from curinav_ros.core.config import LaserConfig
+from curinav_ros.core.maps import OccupancyMap
+
+# Episode outcomes on the `episode` topic.
+OUTCOMES = ("goal", "collision", "timeout", "reset", "new_goal")
+
+
+class MessageError(ValueError):
+    """A message is malformed; the message says which field."""
+
+
+# -- time and angles ----------------------------------------------------------
+def to_stamp(seconds: float) -> Time:
+    sec = math.floor(seconds)
+    return Time(sec=int(sec), nanosec=min(int(round((seconds - sec) * 1e9)), 999_999_999))
+
+
+def from_stamp(stamp: Time) -> float:
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+def yaw_from_quaternion(x: float, y: float, z: float, w: float) -> float:
+    """Yaw (rad) of a quaternion, REP 103 (counter-clockwise about z)."""
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def quaternion_from_yaw(yaw: float) -> tuple[float, float, float, float]:
+    return 0.0, 0.0, math.sin(yaw / 2.0), math.cos(yaw / 2.0)
+
+
+# -- LaserScan ----------------------------------------------------------------
+def make_scan(
+    ranges: np.ndarray, laser: LaserConfig, stamp: Time, frame_id: str, scan_time: float
+) -> LaserScan:
+    """The simulator's ranges as a LaserScan; readings at max range become +inf (REP 117)."""
+    n = laser.num_beams
+    out = np.asarray(ranges, dtype=np.float32).copy()
+    out[out >= np.float32(laser.max_range)] = np.inf
+    msg = LaserScan()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.angle_min = laser.angle_min
+    msg.angle_max = laser.angle_min + (n - 1) * laser.angle_increment
+    msg.angle_increment = laser.angle_increment
+    msg.time_increment = 0.0
+    msg.scan_time = scan_time
+    msg.range_min = 0.0
+    msg.range_max = laser.max_range
+    msg.ranges = array.array("f", out.tobytes())
+    return msg
+
+
+def scan_fields(msg: LaserScan) -> tuple[np.ndarray, float, float, float, float, float]:
+    """(ranges, angle_min, angle_max, angle_increment, range_min, range_max)."""
+    ranges = np.frombuffer(msg.ranges, dtype=np.float32) if len(msg.ranges) else np.zeros(0, np.float32)
+    return ranges, msg.angle_min, msg.angle_max, msg.angle_increment, msg.range_min, msg.range_max
+
+
+# -- odometry, goals, twists ----------------------------------------------------
+def make_odom(
+    pose: np.ndarray, linear: float, angular: float, stamp: Time, odom_frame: str, base_frame: str
+) -> Odometry:
+    msg = Odometry()
+    msg.header.stamp = stamp
+    msg.header.frame_id = odom_frame
+    msg.child_frame_id = base_frame
+    msg.pose.pose.position.x = float(pose[0])
+    msg.pose.pose.position.y = float(pose[1])
+    qx, qy, qz, qw = quaternion_from_yaw(float(pose[2]))
+    o = msg.pose.pose.orientation
+    o.x, o.y, o.z, o.w = qx, qy, qz, qw
+    msg.twist.twist.linear.x = float(linear)
+    msg.twist.twist.angular.z = float(angular)
+    return msg
+
+
+def pose_from_odom(msg: Odometry) -> np.ndarray:
+    """(x, y, yaw) of an Odometry; MessageError on NaN/inf or a zero quaternion."""
+    p, q = msg.pose.pose.position, msg.pose.pose.orientation
+    values = (p.x, p.y, q.x, q.y, q.z, q.w)
+    if not all(math.isfinite(v) for v in values):
+        raise MessageError(f"odometry pose has non-finite values {values}")
+    if q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w < 1e-12:
+        raise MessageError("odometry orientation is a zero quaternion")
+    return np.array([p.x, p.y, yaw_from_quaternion(q.x, q.y, q.z, q.w)])
+
+
+def make_goal(x: float, y: float, stamp: Time, frame_id: str) -> PoseStamped:
+    msg = PoseStamped()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.pose.position.x = float(x)
+    msg.pose.position.y = float(y)
+    msg.pose.orientation.w = 1.0
+    return msg
+
+
+def goal_xy(msg: PoseStamped) -> tuple[float, float]:
+    x, y = msg.pose.position.x, msg.pose.position.y
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise MessageError(f"goal position ({x}, {y}) is not finite")
+    return float(x), float(y)
+
+
+def make_twist(
+    linear: float, angular: float, stamped: bool, stamp: Time, frame_id: str
+) -> Twist | TwistStamped:
+    twist = Twist()
+    twist.linear.x = float(linear)
+    twist.angular.z = float(angular)
+    if not stamped:
+        return twist
+    msg = TwistStamped()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.twist = twist
+    return msg
+
+
+def twist_values(msg: Twist | TwistStamped) -> tuple[float, float]:
+    """(linear.x m/s, angular.z rad/s); MessageError if not finite. Other components are ignored."""
+    twist = msg.twist if isinstance(msg, TwistStamped) else msg
+    v, w = twist.linear.x, twist.angular.z
+    if not (math.isfinite(v) and math.isfinite(w)):
+        raise MessageError(f"twist has non-finite values linear.x={v}, angular.z={w}")
+    return float(v), float(w)
+
+
+# -- map, TF, episodes ----------------------------------------------------------
+def make_occupancy_grid(grid: OccupancyMap, stamp: Time, frame_id: str) -> OccupancyGrid:
+    """The map as nav_msgs/OccupancyGrid: 100 walls (and unknown, as the core treats them), 0 free."""
+    msg = OccupancyGrid()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.info.map_load_time = stamp
+    msg.info.resolution = float(grid.resolution)
+    msg.info.width = grid.width
+    msg.info.height = grid.height
+    msg.info.origin.position.x = float(grid.origin[0])
+    msg.info.origin.position.y = float(grid.origin[1])
+    msg.info.origin.orientation.w = 1.0
+    cells = np.where(grid.occupied, 100, 0).astype(np.int8)  # row 0 = bottom, as OccupancyGrid
+    msg.data = array.array("b", cells.tobytes())
+    return msg
+
+
+def make_transform(parent: str, child: str, x: float, y: float, yaw: float, stamp: Time) -> TransformStamped:
+    t = TransformStamped()
+    t.header.stamp = stamp
+    t.header.frame_id = parent
+    t.child_frame_id = child
+    t.transform.translation.x = float(x)
+    t.transform.translation.y = float(y)
+    qx, qy, qz, qw = quaternion_from_yaw(float(yaw))
+    r = t.transform.rotation
+    r.x, r.y, r.z, r.w = qx, qy, qz, qw
+    return t
+
+
+def make_episode(record: dict[str, Any]) -> String:
+    """An episode outcome as one line of JSON in std_msgs/String (see the README)."""
+    if record.get("outcome") not in OUTCOMES:
+        raise ValueError(f"unknown outcome {record.get('outcome')!r}; expected one of {OUTCOMES}")
+    return String(data=json.dumps(record, separators=(",", ":")))
+
+
+def parse_episode(msg: String) -> dict[str, Any]:
+    record = json.loads(msg.data)
+    if not isinstance(record, dict) or record.get("outcome") not in OUTCOMES:
+        raise MessageError(f"not an episode record: {msg.data[:80]!r}")
+    return record

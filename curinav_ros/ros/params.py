@@ -1,0 +1,149 @@
+"""Parameter declarations with descriptors, and the shared `main` of the nodes.
+
+Each node lists its parameters once as :class:`ParamSpec` values; the same list
+declares them (with ``ParameterDescriptor`` description and range, read-only:
+they are read at start), prints ``--help`` and feeds the README table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+ParamValue = bool | int | float | str
+
+
+class StartupError(Exception):
+    """The node cannot start; the message is the one line it logs before exiting non-zero."""
+
+
+@dataclass(frozen=True)
+class ParamSpec:
+    name: str
+    default: ParamValue
+    description: str
+    min: float | None = None  # inclusive range for numbers
+    max: float | None = None
+    choices: tuple[str, ...] = ()
+
+    @property
+    def type_name(self) -> str:
+        return {bool: "bool", int: "int", float: "double", str: "string"}[type(self.default)]
+
+    def range_text(self) -> str:
+        if self.choices:
+            return " | ".join(self.choices)
+        if self.min is None and self.max is None:
+            return ""
+        lo = "-inf" if self.min is None else f"{self.min:g}"
+        hi = "inf" if self.max is None else f"{self.max:g}"
+        return f"[{lo}, {hi}]"
+
+    def descriptor(self) -> Any:
+        from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+
+        d = ParameterDescriptor(description=self.description, read_only=True)
+        if isinstance(self.default, float):
+            # Accept `-p rate_hz:=5` (an integer) too: typed here, checked in `check`.
+            d.dynamic_typing = True
+            if self.min is not None and self.max is not None:
+                d.floating_point_range = [
+                    FloatingPointRange(from_value=self.min, to_value=self.max, step=0.0)
+                ]
+        elif isinstance(self.default, int) and not isinstance(self.default, bool):
+            if self.min is not None and self.max is not None:
+                d.integer_range = [IntegerRange(from_value=int(self.min), to_value=int(self.max), step=1)]
+        if self.choices:
+            d.additional_constraints = "one of: " + ", ".join(self.choices)
+        return d
+
+    def check(self, value: Any) -> ParamValue:
+        """The value converted to this parameter's type; StartupError if it does not fit."""
+        want = type(self.default)
+        if want is float and isinstance(value, int) and not isinstance(value, bool):
+            value = float(value)
+        if type(value) is not want:
+            raise StartupError(
+                f"parameter '{self.name}' must be a {self.type_name}, got {value!r} ({type(value).__name__})"
+            )
+        if isinstance(value, float) and not math.isfinite(value):
+            raise StartupError(f"parameter '{self.name}' must be finite, got {value}")
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            if (self.min is not None and value < self.min) or (self.max is not None and value > self.max):
+                raise StartupError(f"parameter '{self.name}' = {value} is outside {self.range_text()}")
+        if self.choices and value not in self.choices:
+            raise StartupError(f"parameter '{self.name}' = {value!r} is not one of {', '.join(self.choices)}")
+        return value
+
+
+def declare_parameters(node: Any, specs: Sequence[ParamSpec]) -> dict[str, ParamValue]:
+    """Declare ``specs`` on ``node``; returns their checked values by name."""
+    from rclpy.exceptions import (
+        InvalidParameterTypeException,
+        InvalidParameterValueException,
+        ParameterException,
+    )
+
+    values: dict[str, ParamValue] = {}
+    for spec in specs:
+        try:
+            param = node.declare_parameter(spec.name, spec.default, spec.descriptor())
+        except (InvalidParameterTypeException, InvalidParameterValueException, ParameterException) as exc:
+            raise StartupError(f"parameter '{spec.name}': {exc}") from None
+        values[spec.name] = spec.check(param.value)
+    return values
+
+
+def help_epilog(specs: Sequence[ParamSpec], topics: Sequence[tuple[str, str, str, str]]) -> str:
+    lines = ["parameters (--ros-args -p name:=value, or --params-file config/<node>.yaml):"]
+    for s in specs:
+        rng = s.range_text()
+        lines.append(f"  {s.name} ({s.type_name}, default {s.default!r}{', ' + rng if rng else ''})")
+        lines.append(f"      {s.description}")
+    lines.append("topics and services (direction, name, type, QoS):")
+    for direction, name, type_, qos in topics:
+        lines.append(f"  {direction:<4} {name:<14} {type_:<32} {qos}")
+    return "\n".join(lines)
+
+
+def run_node(
+    name: str,
+    description: str,
+    specs: Sequence[ParamSpec],
+    topics: Sequence[tuple[str, str, str, str]],
+    factory: Callable[[], Any],
+    argv: Sequence[str] | None = None,
+) -> int:
+    """Parse ``--help``, start rclpy, build the node, spin; exit code 1 on a startup error."""
+    import rclpy
+    import rclpy.logging
+    from rclpy.executors import ExternalShutdownException
+    from rclpy.utilities import remove_ros_args
+
+    argv = list(sys.argv if argv is None else argv)
+    parser = argparse.ArgumentParser(
+        prog=name,
+        description=description,
+        epilog=help_epilog(specs, topics),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.parse_args(remove_ros_args(argv)[1:])
+    rclpy.init(args=argv)
+    node = None
+    try:
+        node = factory()
+        rclpy.spin(node)
+    except StartupError as exc:
+        rclpy.logging.get_logger(name).fatal(str(exc))
+        return 1
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass  # Ctrl-C / SIGTERM, also while still starting
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0

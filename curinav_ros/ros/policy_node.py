@@ -1,0 +1,259 @@
+"""policy_node: a trained policy driving a (real or simulated) laser robot to a goal.
+
+Messages in (LaserScan of any shape, Odometry, a goal PoseStamped in the
+odometry frame), the core's plain types in between (ScanAdapter ->
+make_observation -> Policy.act), one of the three discrete commands out as a
+Twist (or TwistStamped): forward = forward_step x rate_hz m/s, turns =
++-turn_step x rate_hz rad/s, so each command moves the robot one paper step
+per period. A zero Twist goes out when there is no goal, the goal is reached,
+the scan or odometry is older than ``scan_timeout``, or an input is malformed.
+
+``trigger``: ``timer`` (default; a real robot) acts at ``rate_hz`` on the
+latest scan; ``scan`` acts once per new scan as soon as the odometry with the
+same (or a newer) stamp is in, which is what the lockstep simulator needs.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from sensor_msgs.msg import LaserScan
+
+from curinav_ros.core.config import TaskConfig
+from curinav_ros.core.observation import make_observation
+from curinav_ros.core.scan_adapter import ScanAdapter, ScanAdapterConfig, ScanError, ScanGeometry
+from curinav_ros.core.world import FORWARD, TURN_LEFT, TURN_RIGHT
+from curinav_ros.ros import messages as m
+from curinav_ros.ros import qos
+from curinav_ros.ros.params import ParamSpec, StartupError, declare_parameters, run_node
+
+NAME = "policy_node"
+TRIGGERS = ("timer", "scan")
+WARN_EVERY = 5.0  # s between repeats of one throttled warning
+QUIET_REASONS = ("no goal yet", "goal reached")  # zero commands that are not a fault
+
+PARAMS = [
+    ParamSpec("model", "", "policy checkpoint (.pt); empty = the bundled Map1 policy"),
+    ParamSpec("scan_topic", "scan", "LaserScan input (any beam count and field of view)"),
+    ParamSpec("odom_topic", "odom", "Odometry input (pose in odom_frame)"),
+    ParamSpec("goal_topic", "goal_pose", "goal input, PoseStamped in odom_frame"),
+    ParamSpec("cmd_topic", "cmd_vel", "velocity command output"),
+    ParamSpec("stamped", False, "publish geometry_msgs/TwistStamped instead of Twist"),
+    ParamSpec("rate_hz", 10.0, "commands per second; sets the velocities (one step per period)", 0.1, 1000.0),
+    ParamSpec(
+        "trigger",
+        "timer",
+        "timer: act at rate_hz; scan: act once per new scan (lockstep sim)",
+        choices=TRIGGERS,
+    ),
+    ParamSpec("goal_tolerance", TaskConfig().goal_radius, "stop when this close (m) to the goal", 0.0, 100.0),
+    ParamSpec(
+        "scan_timeout", 0.5, "a scan or odometry older than this (s) gives a zero Twist", 0.001, 3600.0
+    ),
+    ParamSpec("odom_frame", "odom", "the only frame goals are accepted in (no TF here)"),
+    ParamSpec("base_frame", "base_link", "frame id of TwistStamped commands"),
+    ParamSpec(
+        "below_min_is_obstacle",
+        ScanAdapterConfig().below_min_is_obstacle,
+        "a reading below range_min is an obstacle at 0 m (REP 117); false: unknown (drivers reporting 0)",
+    ),
+    ParamSpec(
+        "max_hold_scans",
+        ScanAdapterConfig().max_hold_scans,
+        "scans an invalid (NaN) beam keeps its last valid value before neighbours fill it",
+        0,
+        1000,
+    ),
+]
+TOPICS = [
+    ("sub", "scan", "sensor_msgs/LaserScan", qos.DESCRIPTIONS["SENSOR_READER"]),
+    ("sub", "odom", "nav_msgs/Odometry", qos.DESCRIPTIONS["SENSOR_READER"]),
+    ("sub", "goal_pose", "geometry_msgs/PoseStamped", "two readers: transient local + volatile (RViz)"),
+    ("pub", "cmd_vel", "geometry_msgs/Twist[Stamped]", qos.DESCRIPTIONS["COMMAND"]),
+]
+
+
+class PolicyNode(Node):
+    def __init__(self) -> None:
+        super().__init__(NAME)
+        p = declare_parameters(self, PARAMS)
+        self.p = p
+        from curinav_ros.learning.policy import CheckpointError, Policy
+
+        try:
+            self.policy = Policy.load(p["model"] or None)
+        except CheckpointError as exc:
+            raise StartupError(f"cannot load model: {exc}") from None
+        sim = self.policy.sim_config
+        self.laser = sim.laser
+        self.adapter = ScanAdapter(
+            sim.laser,
+            ScanAdapterConfig(
+                max_hold_scans=p["max_hold_scans"], below_min_is_obstacle=p["below_min_is_obstacle"]
+            ),
+        )
+        rate = p["rate_hz"]
+        self.velocities = {
+            FORWARD: (sim.robot.forward_step * rate, 0.0),
+            TURN_LEFT: (0.0, sim.robot.turn_step * rate),
+            TURN_RIGHT: (0.0, -sim.robot.turn_step * rate),
+        }
+        self.goal: tuple[float, float] | None = None
+        self.goal_reached = False
+        self.scan: LaserScan | None = None
+        self.scan_rx = -math.inf  # node-clock receipt times (s): robust to robot/PC clock offsets
+        self.pose: np.ndarray | None = None
+        self.odom_error = ""
+        self.odom_stamp = -math.inf
+        self.odom_rx = -math.inf
+        self.last_acted_stamp = -math.inf
+        self.geometry: ScanGeometry | None = None
+        self.last_command: tuple[float, float] = (0.0, 0.0)
+        self.last_reason = ""
+
+        # Goal readers first: the executor then serves a goal before a scan that arrived with it.
+        self.create_subscription(PoseStamped, p["goal_topic"], self._on_goal, qos.LATCHED)
+        self.create_subscription(PoseStamped, p["goal_topic"], self._on_goal, qos.GOAL_LIVE)
+        self.create_subscription(Odometry, p["odom_topic"], self._on_odom, qos.SENSOR_READER)
+        self.create_subscription(LaserScan, p["scan_topic"], self._on_scan, qos.SENSOR_READER)
+        self.cmd_pub = self.create_publisher(
+            TwistStamped if p["stamped"] else Twist, p["cmd_topic"], qos.COMMAND
+        )
+        if p["trigger"] == "timer":
+            self.create_timer(1.0 / rate, self.step)
+        self.get_logger().info(
+            f"model {self.policy.source} ({self.laser.num_beams} beams over {self.laser.fov_deg:g} deg, "
+            f"max range {self.laser.max_range:g} m); {p['trigger']} trigger at {rate:g} Hz: forward "
+            f"{self.velocities[FORWARD][0]:.3g} m/s, turns {self.velocities[TURN_LEFT][1]:.3g} rad/s"
+        )
+
+    # -- inputs -----------------------------------------------------------------
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _on_goal(self, msg: PoseStamped) -> None:
+        frame = msg.header.frame_id
+        if frame != self.p["odom_frame"]:
+            self.get_logger().error(
+                f"goal rejected: it is in frame '{frame}', but this node has no TF and needs goals in the "
+                f"odometry frame '{self.p['odom_frame']}'"
+            )
+            return
+        try:
+            x, y = m.goal_xy(msg)
+        except m.MessageError as exc:
+            self.get_logger().error(f"goal rejected: {exc}")
+            return
+        if self.goal is not None and abs(x - self.goal[0]) < 1e-6 and abs(y - self.goal[1]) < 1e-6:
+            return  # the same goal again (both goal readers, or a republish)
+        self.goal = (x, y)
+        self.goal_reached = False
+        self.policy.reset()
+        self.get_logger().info(f"new goal ({x:.2f}, {y:.2f}) in {frame}")
+
+    def _on_odom(self, msg: Odometry) -> None:
+        self.odom_rx = self._now()
+        self.odom_stamp = m.from_stamp(msg.header.stamp)
+        try:
+            self.pose = m.pose_from_odom(msg)
+            self.odom_error = ""
+        except m.MessageError as exc:
+            self.pose = None
+            self.odom_error = str(exc)
+        if self.p["trigger"] == "scan" and self._scan_pending():
+            self.step()
+
+    def _on_scan(self, msg: LaserScan) -> None:
+        self.scan = msg
+        self.scan_rx = self._now()
+        self._check_geometry(msg)
+        if self.p["trigger"] == "scan" and self._scan_pending():
+            self.step()
+
+    def _scan_pending(self) -> bool:
+        if self.scan is None:
+            return False
+        stamp = m.from_stamp(self.scan.header.stamp)
+        return stamp > self.last_acted_stamp and self.odom_stamp >= stamp
+
+    def _check_geometry(self, msg: LaserScan) -> None:
+        geometry = ScanGeometry(len(msg.ranges), msg.angle_min, msg.angle_max, msg.angle_increment)
+        if geometry == self.geometry:
+            return
+        self.geometry = geometry
+        try:
+            covered, field = self.adapter.coverage(geometry)
+        except ScanError:
+            return  # reported (throttled) when the scan is used
+        n = self.laser.num_beams
+        if covered < n:
+            self.get_logger().warning(
+                f"the scanner's field ({field:.0f} deg) covers only {covered} of the model's {n} beams "
+                f"(+-{self.laser.fov_deg / 2:g} deg); the missing sector is treated as unknown "
+                "(filled from the nearest measured beams)"
+            )
+        else:
+            self.get_logger().info(
+                f"scan: {geometry.num_readings} readings over {field:.0f} deg -> {n} beams by min-pooling"
+            )
+
+    # -- deciding ---------------------------------------------------------------
+    def decide(self, now: float) -> tuple[float, float, str]:
+        """(linear, angular, reason): the command for the current inputs; reason "" = policy."""
+        timeout = self.p["scan_timeout"]
+        if self.goal is None:
+            return 0.0, 0.0, "no goal yet"
+        if self.scan is None or now - self.scan_rx > timeout:
+            return 0.0, 0.0, f"no scan for more than {timeout:g} s"
+        if self.odom_error:
+            return 0.0, 0.0, f"bad odometry: {self.odom_error}"
+        if self.pose is None or now - self.odom_rx > timeout:
+            return 0.0, 0.0, f"no odometry for more than {timeout:g} s"
+        distance = math.hypot(self.goal[0] - self.pose[0], self.goal[1] - self.pose[1])
+        if distance <= self.p["goal_tolerance"]:
+            if not self.goal_reached:
+                self.goal_reached = True
+                self.get_logger().info(f"goal reached ({distance:.2f} m away); stopping")
+            return 0.0, 0.0, "goal reached"
+        if self.goal_reached:
+            return 0.0, 0.0, "goal reached"
+        try:
+            adapted = self.adapter.adapt(*m.scan_fields(self.scan))
+        except ScanError as exc:
+            return 0.0, 0.0, f"bad scan: {exc}"
+        obs = make_observation(adapted.ranges, self.pose, np.asarray(self.goal), self.laser.max_range)
+        linear, angular = self.velocities[self.policy.act(obs)]
+        return linear, angular, ""
+
+    def step(self) -> None:
+        """Decide and publish one command."""
+        if self.scan is not None:
+            self.last_acted_stamp = m.from_stamp(self.scan.header.stamp)
+        linear, angular, reason = self.decide(self._now())
+        if reason and reason not in QUIET_REASONS:
+            if reason != self.last_reason:
+                self.get_logger().warning(f"zero command: {reason}")
+            else:
+                self.get_logger().warning(f"zero command: {reason}", throttle_duration_sec=WARN_EVERY)
+        self.last_command, self.last_reason = (linear, angular), reason
+        stamp = self.get_clock().now().to_msg()
+        self.cmd_pub.publish(m.make_twist(linear, angular, self.p["stamped"], stamp, self.p["base_frame"]))
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run_node(
+        NAME,
+        "Drives a laser robot to a goal with a trained policy; see the README's ROS 2 section.",
+        PARAMS,
+        TOPICS,
+        PolicyNode,
+        argv,
+    )
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,328 @@
+"""sim_node: the simulator core (NavSim) behind ROS topics.
+
+Publishes ``scan`` (LaserScan), ``odom`` (Odometry odom -> base_link), the
+episode goal on ``goal_pose`` (PoseStamped, odom frame, transient local),
+``map`` (OccupancyGrid, transient local), ``episode`` (one JSON line per
+finished episode) and, in lockstep mode, ``/clock``. Subscribes ``cmd_vel``.
+
+Timing (parameter ``mode``):
+
+- ``realtime``: a timer at ``rate_hz`` integrates the latest Twist over one
+  period (turn by angular.z / rate_hz, then drive linear.x / rate_hz), so a
+  policy node publishing its discrete commands as velocities at the same rate
+  moves the robot exactly one paper step per period. A Twist older than
+  ``cmd_timeout`` counts as zero. Stamps are wall-clock time.
+- ``lockstep``: no timer; every received command advances the simulation by
+  one period at once and publishes ``/clock`` (sim time = steps x period), so
+  evaluation through ROS runs as fast as the two nodes can talk. Run the
+  policy node with ``trigger:=scan`` (and ``use_sim_time:=true``). If no
+  command comes for ``lockstep_resend`` seconds (wall), the current state is
+  published again so a late-starting policy gets going.
+
+Goals: the node also reads ``goal_pose`` (volatile), so RViz's "2D Goal Pose"
+tool (or ``ros2 topic pub``) gives the simulated robot a goal of the user's
+choice from where it stands; its own goals it recognises and ignores.
+"""
+
+from __future__ import annotations
+
+import collections
+import math
+import time
+from typing import Any
+
+import numpy as np
+from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
+from nav_msgs.msg import OccupancyGrid, Odometry
+from rclpy.duration import Duration
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import LaserScan
+from std_msgs.msg import String
+from std_srvs.srv import Trigger
+
+from curinav_ros.core.config import ConfigError, SimConfig, TaskConfig
+from curinav_ros.core.maps import MapError
+from curinav_ros.core.sim import NavSim
+from curinav_ros.ros import messages as m
+from curinav_ros.ros import qos
+from curinav_ros.ros.params import ParamSpec, StartupError, declare_parameters, run_node
+
+NAME = "sim_node"
+MODES = ("realtime", "lockstep")
+
+PARAMS = [
+    ParamSpec("map", "map1", "bundled map name (map1..map4) or path to a map_server YAML"),
+    ParamSpec("config", "", "SimConfig YAML (robot, laser, task sections); empty = the paper's defaults"),
+    ParamSpec(
+        "mode",
+        "realtime",
+        "realtime: step at rate_hz; lockstep: one step per received command",
+        choices=MODES,
+    ),
+    ParamSpec(
+        "rate_hz", 10.0, "steps per second; each step integrates the Twist over 1/rate_hz", 0.1, 1000.0
+    ),
+    ParamSpec(
+        "max_steps", TaskConfig().max_steps_eval, "step cap of an episode (outcome 'timeout')", 1, 10_000_000
+    ),
+    ParamSpec("auto_reset", True, "start a new episode when one ends (else wait for the reset service)"),
+    ParamSpec("seed", 0, "seed of the start/goal sampler (episode k is the same on every run)", 0, 2**31 - 1),
+    ParamSpec("cmd_timeout", 0.5, "realtime: a command older than this (s) counts as zero", 0.0, 3600.0),
+    ParamSpec(
+        "lockstep_resend",
+        0.25,
+        "lockstep: republish the state after this long (s) without a command",
+        0.01,
+        60.0,
+    ),
+    ParamSpec("stamped", False, "subscribe geometry_msgs/TwistStamped instead of Twist on cmd_vel"),
+    ParamSpec("map_frame", "map", "frame of /map (identical to the odom frame in simulation)"),
+    ParamSpec("odom_frame", "odom", "frame of odometry and goals"),
+    ParamSpec("base_frame", "base_link", "robot frame (odometry child frame)"),
+    ParamSpec("scan_frame", "base_scan", "frame id of the LaserScan (at the robot centre)"),
+]
+TOPICS = [
+    ("pub", "scan", "sensor_msgs/LaserScan", qos.DESCRIPTIONS["SCAN"]),
+    ("pub", "odom", "nav_msgs/Odometry", qos.DESCRIPTIONS["ODOM"]),
+    ("pub", "goal_pose", "geometry_msgs/PoseStamped", qos.DESCRIPTIONS["LATCHED"]),
+    ("pub", "map", "nav_msgs/OccupancyGrid", qos.DESCRIPTIONS["LATCHED"]),
+    ("pub", "episode", "std_msgs/String (JSON)", qos.DESCRIPTIONS["EPISODE"]),
+    ("pub", "/clock", "rosgraph_msgs/Clock (lockstep)", qos.DESCRIPTIONS["CLOCK"]),
+    ("sub", "cmd_vel", "geometry_msgs/Twist[Stamped]", qos.DESCRIPTIONS["COMMAND"]),
+    ("sub", "goal_pose", "geometry_msgs/PoseStamped", qos.DESCRIPTIONS["GOAL_LIVE"] + " (user goals)"),
+    ("srv", "reset", "std_srvs/Trigger", "starts a new episode"),
+]
+
+try:  # /tf for RViz when tf2_msgs is installed (any ROS install; not in the pip wheels)
+    from tf2_msgs.msg import TFMessage
+except ImportError:  # pragma: no cover - depends on the installation
+    TFMessage = None
+
+
+class SimNode(Node):
+    def __init__(self) -> None:
+        super().__init__(NAME)
+        p = declare_parameters(self, PARAMS)
+        self.p = p
+        try:
+            config = SimConfig.from_yaml(p["config"]) if p["config"] else SimConfig()
+            self.sim = NavSim(p["map"], 1, config, max_steps=p["max_steps"])
+        except (MapError, ConfigError) as exc:
+            raise StartupError(str(exc)) from None
+        self.laser = self.sim.config.laser
+        self.period = 1.0 / p["rate_hz"]
+        self.lockstep = p["mode"] == "lockstep"
+        self.sim_time = self.period  # lockstep clock (s); 0 would mean "unset" to use_sim_time nodes
+
+        self.scan_pub = self.create_publisher(LaserScan, "scan", qos.SCAN)
+        self.odom_pub = self.create_publisher(Odometry, "odom", qos.ODOM)
+        self.goal_pub = self.create_publisher(PoseStamped, "goal_pose", qos.LATCHED)
+        self.map_pub = self.create_publisher(OccupancyGrid, "map", qos.LATCHED)
+        self.episode_pub = self.create_publisher(String, "episode", qos.EPISODE)
+        self.clock_pub = self.create_publisher(Clock, "/clock", qos.CLOCK) if self.lockstep else None
+        self.tf_pub = self.create_publisher(TFMessage, "/tf", qos.ODOM) if TFMessage else None
+        self.tf_static_pub = (
+            self.create_publisher(TFMessage, "/tf_static", qos.LATCHED) if TFMessage else None
+        )
+
+        cmd_type = TwistStamped if p["stamped"] else Twist
+        self.create_subscription(cmd_type, "cmd_vel", self._on_cmd, qos.COMMAND)
+        self.create_subscription(PoseStamped, "goal_pose", self._on_user_goal, qos.GOAL_LIVE)
+        self.create_service(Trigger, "reset", self._on_reset)
+
+        self.cmd = (0.0, 0.0)
+        self.cmd_wall = -math.inf  # time.monotonic() of the latest command
+        self.last_publish_wall = time.monotonic()
+        self.applied = (0.0, 0.0)  # the twist of the last step, for odometry
+        self.episode_count = 0
+        self.episode_start: dict[str, Any] = {}
+        self.episode_return = 0.0
+        self.own_goals: collections.deque[tuple[float, float]] = collections.deque(maxlen=16)
+
+        self.sim.reset(seed=p["seed"])
+        stamp = self._stamp()
+        self.map_pub.publish(m.make_occupancy_grid(self.sim.map, stamp, p["map_frame"]))
+        self._publish_static_tf(stamp)
+        self._begin_episode()
+        self._publish_state()
+        if self.lockstep:
+            self.create_timer(min(p["lockstep_resend"], 0.05), self._resend_if_idle)
+        else:
+            self.create_timer(self.period, self._on_tick)
+        g = self.sim.goal[0]
+        self.get_logger().info(
+            f"{self.sim.map.name}: {p['mode']} at {p['rate_hz']:g} Hz, {self.laser.num_beams} beams, "
+            f"first goal ({g[0]:.2f}, {g[1]:.2f})"
+        )
+
+    # -- time -----------------------------------------------------------------
+    def _stamp(self) -> Any:
+        if self.lockstep:
+            return m.to_stamp(self.sim_time)
+        return self.get_clock().now().to_msg()
+
+    # -- commands and stepping ------------------------------------------------
+    def _on_cmd(self, msg: Twist | TwistStamped) -> None:
+        try:
+            v, w = m.twist_values(msg)
+        except m.MessageError as exc:
+            self.get_logger().warning(f"ignoring command: {exc}", throttle_duration_sec=5.0)
+            v, w = 0.0, 0.0
+        self.cmd = (v, w)
+        self.cmd_wall = time.monotonic()
+        if self.lockstep:
+            self._advance(v, w)
+
+    def _on_tick(self) -> None:
+        fresh = time.monotonic() - self.cmd_wall <= self.p["cmd_timeout"]
+        v, w = self.cmd if fresh else (0.0, 0.0)
+        self._advance(v, w)
+
+    def _resend_if_idle(self) -> None:
+        if time.monotonic() - max(self.cmd_wall, self.last_publish_wall) >= self.p["lockstep_resend"]:
+            self._publish_state()
+
+    def _advance(self, v: float, w: float) -> None:
+        """One period of the Twist (v, w); ends/restarts episodes; publishes the new state."""
+        if self.lockstep:
+            self.sim_time += self.period
+        if self.sim.done[0]:  # ended and auto_reset is off: the robot waits for `reset`
+            self.applied = (0.0, 0.0)
+            self._publish_state()
+            return
+        result = self.sim.step_motion(np.array([v * self.period]), np.array([w * self.period]))
+        self.applied = (v, w)
+        self.episode_return += float(result.reward[0])
+        if result.terminated[0] or result.truncated[0]:
+            if result.info["reached"][0]:
+                outcome = "goal"
+            elif result.info["collided"][0]:
+                outcome = "collision"
+            else:
+                outcome = "timeout"
+            self._end_episode(outcome)
+            if not self.p["auto_reset"]:
+                self._publish_state()
+                return
+            self.sim.reset_done()
+            if self.lockstep:
+                self.sim_time += self.period  # the new episode's first state gets its own stamp
+            self._begin_episode()
+        self._publish_state()
+
+    # -- episodes -------------------------------------------------------------
+    def _begin_episode(self) -> None:
+        self.episode_return = 0.0
+        pose, goal = self.sim.pose[0], self.sim.goal[0]
+        stamp = self._stamp()
+        self.episode_start = {"t_start": m.from_stamp(stamp), "start": [round(float(v), 4) for v in pose]}
+        self.own_goals.append((float(goal[0]), float(goal[1])))
+        self.goal_pub.publish(m.make_goal(goal[0], goal[1], stamp, self.p["odom_frame"]))
+        if self.lockstep:
+            # The policy must hold the new goal before it sees the episode's first scan.
+            self.goal_pub.wait_for_all_acked(Duration(seconds=0.5))
+
+    def _end_episode(self, outcome: str) -> None:
+        self.episode_count += 1
+        pose, goal = self.sim.pose[0], self.sim.goal[0]
+        record = {
+            "episode": self.episode_count,
+            "outcome": outcome,
+            "steps": int(self.sim.steps[0]),
+            "return": round(self.episode_return, 4),
+            "map": self.sim.map.name,
+            **self.episode_start,
+            "goal": [round(float(v), 4) for v in goal],
+            "end": [round(float(v), 4) for v in pose],
+            "t_end": m.from_stamp(self._stamp()),
+        }
+        self.episode_pub.publish(m.make_episode(record))
+        self.get_logger().info(f"episode {self.episode_count}: {outcome} after {record['steps']} steps")
+
+    def _on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        if not self.sim.done[0]:
+            self._end_episode("reset")
+        self.sim.done[:] = True
+        self.sim.reset_done()
+        if self.lockstep:
+            self.sim_time += self.period
+        self._begin_episode()
+        self._publish_state()
+        g = self.sim.goal[0]
+        response.success = True
+        response.message = f"episode {self.episode_count + 1}: goal ({g[0]:.3f}, {g[1]:.3f})"
+        return response
+
+    def _on_user_goal(self, msg: PoseStamped) -> None:
+        try:
+            x, y = m.goal_xy(msg)
+        except m.MessageError as exc:
+            self.get_logger().warning(f"ignoring goal: {exc}")
+            return
+        frames = (self.p["odom_frame"], self.p["map_frame"])
+        if msg.header.frame_id not in frames:
+            self.get_logger().error(
+                f"goal rejected: frame '{msg.header.frame_id}' is neither '{frames[0]}' nor '{frames[1]}'"
+            )
+            return
+        if any(abs(x - gx) < 1e-6 and abs(y - gy) < 1e-6 for gx, gy in self.own_goals):
+            return  # one of our own episode goals, read back
+        grid = self.sim.map
+        w, h = grid.size_m
+        inside = grid.origin[0] <= x <= grid.origin[0] + w and grid.origin[1] <= y <= grid.origin[1] + h
+        if not inside or self.sim.world.in_collision(x, y):
+            self.get_logger().error(f"goal rejected: ({x:.2f}, {y:.2f}) is off the map or in a wall")
+            return
+        if not self.sim.done[0]:
+            self._end_episode("new_goal")
+        self.sim.set_goal(0, x, y)
+        if self.lockstep:
+            self.sim_time += self.period
+        self._begin_episode()
+        self._publish_state()
+        self.get_logger().info(f"new goal from the user: ({x:.2f}, {y:.2f})")
+
+    # -- publishing -------------------------------------------------------------
+    def _publish_state(self) -> None:
+        stamp = self._stamp()
+        if self.clock_pub is not None:
+            self.clock_pub.publish(Clock(clock=stamp))
+        pose = self.sim.pose[0]
+        p = self.p
+        self.odom_pub.publish(m.make_odom(pose, *self.applied, stamp, p["odom_frame"], p["base_frame"]))
+        if self.tf_pub is not None:
+            t = m.make_transform(p["odom_frame"], p["base_frame"], pose[0], pose[1], pose[2], stamp)
+            self.tf_pub.publish(TFMessage(transforms=[t]))
+        self.scan_pub.publish(
+            m.make_scan(self.sim.ranges[0], self.laser, stamp, p["scan_frame"], self.period)
+        )
+        self.last_publish_wall = time.monotonic()
+
+    def _publish_static_tf(self, stamp: Any) -> None:
+        if self.tf_static_pub is None:
+            return
+        p = self.p
+        self.tf_static_pub.publish(
+            TFMessage(
+                transforms=[
+                    m.make_transform(p["map_frame"], p["odom_frame"], 0.0, 0.0, 0.0, stamp),
+                    m.make_transform(p["base_frame"], p["scan_frame"], 0.0, 0.0, 0.0, stamp),
+                ]
+            )
+        )
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run_node(
+        NAME,
+        "Simulated laser robot (the paper's 2-D simulator) on a floor plan; see the README's ROS 2 section.",
+        PARAMS,
+        TOPICS,
+        SimNode,
+        argv,
+    )
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

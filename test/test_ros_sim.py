@@ -1,0 +1,206 @@
+"""sim_node over real DDS (localhost): scans, odometry, map, goals, motion, episodes."""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+from geometry_msgs.msg import PoseStamped, Twist
+from nav_msgs.msg import OccupancyGrid, Odometry
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import LaserScan
+from std_msgs.msg import String
+from std_srvs.srv import Trigger
+
+from curinav_ros.core.config import SimConfig
+from curinav_ros.core.maps import load_map
+from curinav_ros.ros import messages as m
+from curinav_ros.ros import qos
+from curinav_ros.ros.harness import Listener, NodeProcess
+
+DOMAIN_ID = 53
+CFG = SimConfig()
+RATE = 10.0
+
+
+def yaw(msg: Odometry) -> float:
+    return float(m.pose_from_odom(msg)[2])
+
+
+def xy(msg: Odometry) -> np.ndarray:
+    return m.pose_from_odom(msg)[:2]
+
+
+@pytest.fixture(scope="module")
+def listener() -> Iterator[Listener]:
+    lis = Listener("sim_test", DOMAIN_ID)
+    yield lis
+    lis.close()
+
+
+@pytest.fixture(scope="module")
+def realtime(tmp_path_factory: pytest.TempPathFactory, listener: Listener) -> Iterator[NodeProcess]:
+    log = tmp_path_factory.mktemp("sim") / "realtime.log"
+    proc = NodeProcess("sim_node", {"rate_hz": RATE, "seed": 3}, DOMAIN_ID, log, ["-r", "__ns:=/rt"])
+    yield proc
+    assert proc.stop() == 0, proc.log()
+
+
+def test_realtime_publishes_72_beam_scans_at_its_rate(listener: Listener, realtime: NodeProcess) -> None:
+    scans = listener.record(LaserScan, "/rt/scan", qos.SENSOR_READER)
+    assert listener.spin_until(lambda: len(scans) >= 12, 30.0), realtime.log()
+    laser = CFG.laser
+    for scan in scans:
+        assert len(scan.ranges) == laser.num_beams
+        assert scan.header.frame_id == "base_scan"
+        assert scan.angle_min == pytest.approx(-math.pi / 2)
+        assert scan.angle_max == pytest.approx(math.pi / 2)
+        assert scan.angle_increment == pytest.approx(math.pi / (laser.num_beams - 1))
+        assert scan.range_max == pytest.approx(laser.max_range) and scan.range_min == 0.0
+        r = np.asarray(scan.ranges)
+        assert ((r >= 0) & ((r < laser.max_range) | np.isposinf(r))).all()
+    stamps = np.array([m.from_stamp(s.header.stamp) for s in scans])
+    assert np.median(np.diff(stamps)) == pytest.approx(1.0 / RATE, rel=0.25)
+
+
+def test_latched_map_and_goal_reach_a_late_subscriber(listener: Listener, realtime: NodeProcess) -> None:
+    maps = listener.record(OccupancyGrid, "/rt/map", qos.LATCHED)
+    goals = listener.record(PoseStamped, "/rt/goal_pose", qos.LATCHED)
+    assert listener.spin_until(lambda: maps and goals, 20.0), realtime.log()
+    grid = maps[0]
+    ref = load_map("map1")
+    assert (grid.info.width, grid.info.height) == (ref.width, ref.height)
+    assert grid.info.resolution == pytest.approx(ref.resolution)
+    cells = np.asarray(grid.data, dtype=np.int8).reshape(ref.height, ref.width)
+    np.testing.assert_array_equal(cells == 100, ref.occupied)
+    assert grid.header.frame_id == "map"
+    assert goals[0].header.frame_id == "odom"
+
+
+def test_realtime_moves_by_the_twist_it_receives(listener: Listener, realtime: NodeProcess) -> None:
+    odoms = listener.record(Odometry, "/rt/odom", qos.SENSOR_READER)
+    pub = listener.node.create_publisher(Twist, "/rt/cmd_vel", qos.COMMAND)
+    assert listener.spin_until(lambda: len(odoms) >= 2, 20.0)
+    still = yaw(odoms[-1])
+    listener.spin_for(0.5)
+    assert yaw(odoms[-1]) == pytest.approx(still)  # no command: no motion
+    turn = Twist()
+    turn.angular.z = CFG.robot.turn_step * RATE  # one paper turn per period
+    n0 = len(odoms)
+    for _ in range(8):
+        pub.publish(turn)
+        listener.spin_for(0.1)
+    moving = [yaw(o) for o in odoms[n0:]]
+    steps = np.diff(np.unwrap(moving))
+    assert steps.max() == pytest.approx(CFG.robot.turn_step, rel=1e-6)  # exactly 8 deg per period
+    assert (np.isclose(steps, 0.0) | np.isclose(steps, CFG.robot.turn_step)).all()
+    assert odoms[-1].twist.twist.angular.z in (0.0, pytest.approx(turn.angular.z))
+
+
+# -- lockstep ---------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def lockstep(tmp_path_factory: pytest.TempPathFactory, listener: Listener) -> Iterator[NodeProcess]:
+    log = tmp_path_factory.mktemp("sim") / "lockstep.log"
+    params = {"mode": "lockstep", "rate_hz": RATE, "max_steps": 5, "seed": 1}
+    proc = NodeProcess("sim_node", params, DOMAIN_ID, log, ["-r", "__ns:=/ls"])
+    yield proc
+    assert proc.stop() == 0, proc.log()
+
+
+def test_lockstep_steps_once_per_command_and_publishes_clock(
+    listener: Listener, lockstep: NodeProcess
+) -> None:
+    odoms = listener.record(Odometry, "/ls/odom", qos.SENSOR_READER)
+    clocks = listener.record(Clock, "/clock", qos.CLOCK)
+    episodes = listener.record(String, "/ls/episode", qos.EPISODE)
+    pub = listener.node.create_publisher(Twist, "/ls/cmd_vel", qos.COMMAND)
+    assert listener.spin_until(lambda: odoms, 20.0), lockstep.log()  # resent while idle
+    assert listener.spin_until(lambda: pub.get_subscription_count() > 0, 10.0)
+    start = odoms[-1]
+    turn = Twist()
+    turn.angular.z = -CFG.robot.turn_step * RATE
+    t0 = m.from_stamp(start.header.stamp)
+
+    def state_after(k: int) -> Odometry | None:
+        later = [o for o in odoms if m.from_stamp(o.header.stamp) >= t0 + k / RATE - 1e-6]
+        return later[0] if later else None
+
+    for k in range(1, 4):
+        pub.publish(turn)
+        assert listener.spin_until(lambda k=k: state_after(k) is not None, 10.0)
+        after = state_after(k)
+        assert m.from_stamp(after.header.stamp) == pytest.approx(t0 + k / RATE, abs=1e-6)
+        delta = math.remainder(yaw(after) - yaw(start), 2 * math.pi)
+        assert delta == pytest.approx(-k * CFG.robot.turn_step, abs=1e-9)  # right turn = negative yaw
+        np.testing.assert_allclose(xy(after), xy(start), atol=1e-12)
+    assert clocks and m.from_stamp(clocks[-1].clock) >= t0 + 3 / RATE - 1e-6
+    # Two more turns reach the step cap (5): a timeout outcome, then a new episode.
+    pub.publish(turn)
+    listener.spin_until(lambda: state_after(4) is not None, 10.0)
+    pub.publish(turn)
+    assert listener.spin_until(lambda: episodes, 10.0), lockstep.log()
+    record = json.loads(episodes[0].data)
+    assert record["outcome"] == "timeout" and record["steps"] == 5 and record["episode"] == 1
+    assert record["t_end"] == pytest.approx(t0 + 5 / RATE, abs=1e-6)
+    assert record["start"][:2] == pytest.approx(list(xy(start)), abs=1e-3)
+
+
+def test_reset_service_and_user_goal(listener: Listener, lockstep: NodeProcess) -> None:
+    episodes = listener.record(String, "/ls/episode", qos.EPISODE, key="episodes2")
+    goals = listener.record(PoseStamped, "/ls/goal_pose", qos.LATCHED, key="goals2")
+    client = listener.node.create_client(Trigger, "/ls/reset")
+    assert client.wait_for_service(timeout_sec=10.0)
+    future = client.call_async(Trigger.Request())
+    assert listener.spin_until(future.done, 10.0)
+    assert future.result().success and "goal" in future.result().message
+    assert listener.spin_until(lambda: any(json.loads(e.data)["outcome"] == "reset" for e in episodes), 10.0)
+    # A user goal (RViz's 2D Goal Pose publishes a volatile PoseStamped on goal_pose).
+    ref = load_map("map1")
+    clear = np.argwhere(~ref.occupied)
+    target = None
+    for r, c in clear[:: max(1, len(clear) // 500)]:
+        x, y = ref.cell_centres(r, c)
+        near = ref.occupied[max(r - 20, 0) : r + 21, max(c - 20, 0) : c + 21]
+        if not near.any():
+            target = (float(x), float(y))
+            break
+    assert target is not None
+    user = listener.node.create_publisher(PoseStamped, "/ls/goal_pose", qos.GOAL_LIVE)
+    assert listener.spin_until(lambda: user.get_subscription_count() > 0, 10.0)
+    user.publish(m.make_goal(*target, m.to_stamp(0.0), "odom"))
+    assert listener.spin_until(
+        lambda: any(json.loads(e.data)["outcome"] == "new_goal" for e in episodes), 10.0
+    )
+    assert listener.spin_until(lambda: any(abs(g.pose.position.x - target[0]) < 1e-6 for g in goals), 10.0), (
+        lockstep.log()
+    )
+    # A goal in another frame or inside a wall is refused with a clear log line.
+    user.publish(m.make_goal(*target, m.to_stamp(0.0), "earth"))
+    assert lockstep.wait_log("goal rejected: frame 'earth'", 10.0)
+    r, c = np.argwhere(ref.occupied)[0]
+    user.publish(m.make_goal(*map(float, ref.cell_centres(r, c)), m.to_stamp(0.0), "odom"))
+    assert lockstep.wait_log("is off the map or in a wall", 10.0)
+    assert lockstep.alive()
+
+
+def test_malformed_twist_is_ignored_without_crashing(listener: Listener, lockstep: NodeProcess) -> None:
+    pub = listener.node.create_publisher(Twist, "/ls/cmd_vel", qos.COMMAND)
+    bad = Twist()
+    bad.linear.x = float("nan")
+    pub.publish(bad)
+    assert lockstep.wait_log("ignoring command: twist has non-finite values", 10.0), lockstep.log()
+    assert lockstep.alive()
+
+
+def test_unknown_map_exits_non_zero_with_one_line(tmp_path: Path) -> None:
+    proc = NodeProcess("sim_node", {"map": "no_such_map"}, DOMAIN_ID, tmp_path / "bad.log")
+    assert proc.proc.wait(timeout=60) == 1
+    lines = [line for line in proc.log().splitlines() if line.strip()]
+    assert len(lines) == 1 and "unknown map 'no_such_map'" in lines[0], proc.log()
+    proc.stop()
