@@ -1,0 +1,125 @@
+"""Training throughput: env steps/s and updates/s of the A3C workers.
+
+Each setting builds the shared models and optimizers with the trainer's own
+``build_shared`` and spawns ``worker_process`` exactly as ``Trainer.run`` does
+(spawn context, one torch thread per worker), but without the evaluator,
+checkpoints or progress files, so nothing else competes for the cores. After a
+warm-up (process start, numba cache load, every worker's first update) the
+shared counters are read twice, ``seconds`` apart.
+
+``env_steps`` counts robot-steps (K x B per update), as in progress.csv.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import torch.multiprocessing as mp
+
+from curinav_ros.learning.config import TrainConfig
+from curinav_ros.learning.trainer import build_shared
+from curinav_ros.learning.worker import worker_process
+
+# (workers, robots per worker B): the settings `curinav bench train` measures.
+DEFAULT_SETTINGS = [(1, 1), (2, 1), (2, 16), (2, 64)]
+
+
+class BenchError(RuntimeError):
+    """A worker died or never finished its first update."""
+
+
+@dataclass
+class TrainRate:
+    workers: int
+    robots_per_worker: int
+    seconds: float  # measured wall time
+    env_steps: int  # robot-steps done in that time
+    updates: int
+    env_steps_per_s: float
+    updates_per_s: float
+
+
+def bench_setting(
+    config: TrainConfig,
+    workers: int,
+    robots_per_worker: int,
+    seconds: float = 15.0,
+    warmup_s: float = 5.0,
+    start_timeout_s: float = 300.0,
+) -> TrainRate:
+    """Run ``workers`` worker processes on ``config`` for ``warmup_s + seconds``."""
+    config = replace(config, run=replace(config.run, workers=workers, robots_per_worker=robots_per_worker))
+    config.validate("bench train")
+    shared = build_shared(config)
+    ctx = mp.get_context("spawn")
+    procs = [
+        ctx.Process(
+            target=worker_process,
+            args=(rank, config, shared, (config.run.seed * 1_000_003 + rank) % (2**31)),
+            daemon=True,
+        )
+        for rank in range(workers)
+    ]
+    for p in procs:
+        p.start()
+    try:
+        deadline = time.monotonic() + start_timeout_s
+        while shared.updates.value < workers:  # every worker has compiled / warmed up once
+            _check_alive(procs)
+            if time.monotonic() > deadline:
+                raise BenchError(f"workers did not finish a first update within {start_timeout_s:g} s")
+            time.sleep(0.05)
+        _sleep_watching(procs, warmup_s)
+        s0, u0, t0 = shared.env_steps.value, shared.updates.value, time.perf_counter()
+        _sleep_watching(procs, seconds)
+        s1, u1, t1 = shared.env_steps.value, shared.updates.value, time.perf_counter()
+    finally:
+        shared.stop.set()
+        for p in procs:
+            p.join(timeout=10)
+            if p.is_alive():
+                p.terminate()
+                p.join(timeout=5)
+    dt = t1 - t0
+    return TrainRate(workers, robots_per_worker, dt, s1 - s0, u1 - u0, (s1 - s0) / dt, (u1 - u0) / dt)
+
+
+def _check_alive(procs: list) -> None:
+    for rank, p in enumerate(procs):
+        if p.exitcode is not None:
+            raise BenchError(f"worker {rank} died (exit code {p.exitcode}); its traceback is above")
+
+
+def _sleep_watching(procs: list, seconds: float) -> None:
+    end = time.monotonic() + seconds
+    while (left := end - time.monotonic()) > 0:
+        time.sleep(min(0.2, left))
+        _check_alive(procs)
+
+
+def bench_train(
+    config_path: str | Path,
+    settings: list[tuple[int, int]] | None = None,
+    seconds: float = 15.0,
+    warmup_s: float = 5.0,
+    map_name: str | None = None,
+) -> list[TrainRate]:
+    config = TrainConfig.from_yaml(config_path)
+    if map_name is not None:
+        config = replace(config, run=replace(config.run, map=map_name))
+    return [
+        bench_setting(config, w, b, seconds=seconds, warmup_s=warmup_s)
+        for w, b in (settings or DEFAULT_SETTINGS)
+    ]
+
+
+def load_note() -> str:
+    """The 1/5/15-minute load averages and the core count, for the record."""
+    try:
+        one, five, fifteen = os.getloadavg()
+    except OSError:
+        return f"{os.cpu_count()} cores"
+    return f"{os.cpu_count()} cores, load average {one:.2f} {five:.2f} {fifteen:.2f} before the run"

@@ -1,0 +1,50 @@
+"""`curinav plot` (training curves, the paper's Fig. 4) and `curinav plot-episodes`
+(evaluation trajectories on a map)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser(
+        "plot",
+        help="training curves of runs (average reward and steps vs env steps)",
+        description="Read each run's progress.csv and config.yaml, group the runs by variant and plot "
+        "average reward and average steps of the periodic evaluations against env steps: the mean "
+        "over the runs of a variant on a common env-steps grid, with a band of mean ± 1.96·SEM "
+        "(>= 3 runs) or min–max (2 runs).",
+    )
+    p.add_argument("runs", nargs="+", type=Path, help="run directories written by `curinav train`")
+    p.add_argument("-o", "--output", required=True, type=Path, help="image file (.png, .pdf, ...)")
+    p.add_argument("--dpi", type=int, default=150, help="image resolution (default %(default)s)")
+    p.set_defaults(func=run_plot)
+
+    e = subparsers.add_parser(
+        "plot-episodes",
+        help="draw a checkpoint's evaluation trajectories on a map",
+        description="Run the first N episodes of the map's fixed test set greedily and draw the "
+        "paths on the floor plan, coloured by outcome (success / collision / timeout).",
+    )
+    e.add_argument("--model", required=True, type=Path, help="checkpoint (.pt)")
+    e.add_argument("--map", default="map1", help="map name or map_server YAML (default %(default)s)")
+    e.add_argument("--episodes", type=int, default=20, help="episodes to draw (default %(default)s)")
+    e.add_argument("-o", "--output", required=True, type=Path, help="image file (.png, .pdf, ...)")
+    e.add_argument("--dpi", type=int, default=150, help="image resolution (default %(default)s)")
+    e.set_defaults(func=run_plot_episodes)
+
+
+def run_plot(args: argparse.Namespace) -> int:
+    from curinav_ros.learning.plots import plot_curves
+
+    print(f"wrote {plot_curves(args.runs, args.output, dpi=args.dpi)}")
+    return 0
+
+
+def run_plot_episodes(args: argparse.Namespace) -> int:
+    from curinav_ros.learning.plots import plot_episodes
+
+    path, counts = plot_episodes(args.model, args.map, args.output, episodes=args.episodes, dpi=args.dpi)
+    print(f"wrote {path}: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
+    return 0

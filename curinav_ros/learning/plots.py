@@ -1,0 +1,223 @@
+"""Figures: training curves over runs (the paper's Fig. 4) and evaluation
+trajectories drawn on a map. Matplotlib with the Agg backend; images are
+written atomically."""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from collections import OrderedDict
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from curinav_ros.learning.checkpoint import atomic_write_bytes
+
+GRID_POINTS = 200
+OUTCOME_COLOURS = {"success": "tab:green", "collision": "tab:red", "timeout": "tab:orange"}
+
+
+@dataclass
+class RunCurve:
+    path: Path
+    variant: str
+    env_steps: np.ndarray
+    avg_reward: np.ndarray
+    avg_steps: np.ndarray
+
+
+def read_run(run_dir: str | Path) -> RunCurve:
+    """A run directory's progress.csv (and the variant name from its config.yaml)."""
+    run_dir = Path(run_dir)
+    if not run_dir.is_dir():
+        raise FileNotFoundError(f"{run_dir}: no such run directory")
+    progress = run_dir / "progress.csv"
+    if not progress.is_file():
+        raise FileNotFoundError(f"{run_dir}: no progress.csv (not a `curinav train` run directory?)")
+    with progress.open(newline="") as f:
+        rows = list(csv.DictReader(f))
+    needed = ("env_steps", "avg_reward", "avg_steps")
+    if not rows:
+        raise ValueError(f"{progress}: no evaluations recorded yet (header only or empty)")
+    missing = [k for k in needed if k not in rows[0]]
+    if missing:
+        raise ValueError(f"{progress}: missing column(s) {', '.join(missing)}")
+    try:
+        cols = {k: np.array([float(r[k]) for r in rows]) for k in needed}
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{progress}: non-numeric value ({exc})") from None
+    order = np.argsort(cols["env_steps"], kind="stable")
+    variant = run_dir.name
+    config = run_dir / "config.yaml"
+    if config.is_file():
+        try:
+            doc = yaml.safe_load(config.read_text())
+        except yaml.YAMLError as exc:
+            raise ValueError(f"{config}: not valid YAML: {exc}") from None
+        if isinstance(doc, dict) and doc.get("variant"):
+            variant = str(doc["variant"])
+    return RunCurve(run_dir, variant, *(cols[k][order] for k in needed))
+
+
+def group_runs(runs: list[RunCurve]) -> OrderedDict[str, list[RunCurve]]:
+    groups: OrderedDict[str, list[RunCurve]] = OrderedDict()
+    for run in runs:
+        groups.setdefault(run.variant, []).append(run)
+    return groups
+
+
+def aggregate(runs: list[RunCurve], key: str, points: int = GRID_POINTS) -> tuple[np.ndarray, ...]:
+    """(grid, mean, low, high, band name) of ``key`` over ``runs``, each run linearly
+    interpolated on a common env-steps grid spanning the range all runs cover.
+
+    Band: mean ± 1.96·SEM with >= 3 runs, min–max with 2, none (low = high = mean) with 1.
+    """
+    lo = max(float(r.env_steps[0]) for r in runs)
+    hi = min(float(r.env_steps[-1]) for r in runs)
+    if hi < lo:  # runs that do not overlap: fall back to the union, clamped at the ends
+        lo = min(float(r.env_steps[0]) for r in runs)
+        hi = max(float(r.env_steps[-1]) for r in runs)
+    grid = np.linspace(lo, hi, points) if hi > lo else np.array([lo])
+    ys = np.stack([np.interp(grid, r.env_steps, getattr(r, key)) for r in runs])
+    mean = ys.mean(axis=0)
+    n = len(runs)
+    if n >= 3:
+        half = 1.96 * ys.std(axis=0, ddof=1) / math.sqrt(n)
+        return grid, mean, mean - half, mean + half, "mean ± 1.96·SEM"
+    if n == 2:
+        return grid, mean, ys.min(axis=0), ys.max(axis=0), "mean, min–max"
+    return grid, mean, mean, mean, "single run"
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig, output: str | Path, dpi: int) -> Path:
+    output = Path(output)
+    fmt = output.suffix.lstrip(".") or "png"
+    buf = io.BytesIO()
+    fig.savefig(buf, format=fmt, dpi=dpi)
+    atomic_write_bytes(output, lambda f: f.write(buf.getvalue()))
+    return output
+
+
+def plot_curves(run_dirs: list[str | Path], output: str | Path, dpi: int = 150) -> Path:
+    """Average reward and average steps of the periodic evaluations against env
+    steps, one line and band per variant (runs grouped by config.yaml's variant)."""
+    if not run_dirs:
+        raise ValueError("no run directories given")
+    groups = group_runs([read_run(d) for d in run_dirs])
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(11.0, 4.2))
+    colours = plt.get_cmap("tab10")
+    bands = set()
+    for k, (variant, runs) in enumerate(groups.items()):
+        c = colours(k % 10)
+        for ax, key in zip(axes, ("avg_reward", "avg_steps"), strict=True):
+            grid, mean, low, high, band = aggregate(runs, key)
+            label = f"{variant} (n={len(runs)}; {band})"
+            ax.plot(grid, mean, color=c, lw=1.6, label=label)
+            if len(runs) > 1:
+                ax.fill_between(grid, low, high, color=c, alpha=0.2, lw=0)
+            bands.add(band)
+    for ax, ylabel in zip(axes, ("average reward", "average steps"), strict=True):
+        ax.set_xlabel("environment steps")
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8, loc="best")
+    fig.suptitle(
+        "Periodic greedy evaluations during training; shaded: 95% CI of the mean "
+        "(1.96·SEM, ≥3 runs) or min–max (2 runs)",
+        fontsize=9,
+    )
+    fig.tight_layout()
+    path = _save(fig, output, dpi)
+    plt.close(fig)
+    return path
+
+
+def outcome(result, i: int) -> str:
+    if result.success[i]:
+        return "success"
+    if result.collision[i]:
+        return "collision"
+    return "timeout"
+
+
+def plot_episodes(
+    checkpoint: str | Path, map_name: str, output: str | Path, episodes: int = 20, dpi: int = 150
+) -> tuple[Path, dict[str, int]]:
+    """Greedy evaluation trajectories of ``checkpoint`` on the first ``episodes``
+    of ``map_name``'s fixed test set, coloured by outcome; returns (path, counts)."""
+    from curinav_ros.core.maps import load_map
+    from curinav_ros.learning.checkpoint import build_models
+    from curinav_ros.learning.evaluation import evaluate, test_episodes
+    from curinav_ros.learning.report import open_checkpoint
+
+    if episodes < 1:
+        raise ValueError(f"--episodes must be >= 1, got {episodes}")
+    data = open_checkpoint(checkpoint)
+    model, _ = build_models(data)
+    model.eval()
+    sim = data["train_config_obj"].sim
+    eps = test_episodes(map_name, episodes, sim)
+    result = evaluate(model, map_name, eps, sim, record_paths=True)
+
+    plt = _pyplot()
+    grid = load_map(map_name)
+    width, height = grid.size_m
+    ox, oy = grid.origin
+    fig, ax = plt.subplots(figsize=(8.6, 6.4 * height / width + 0.8))
+    ax.imshow(
+        np.where(grid.occupied, 0.15, 1.0),
+        cmap="gray",
+        vmin=0.0,
+        vmax=1.0,
+        origin="lower",
+        extent=(ox, ox + width, oy, oy + height),
+        interpolation="nearest",
+    )
+    counts = {k: 0 for k in OUTCOME_COLOURS}
+    for i, (ep, path) in enumerate(zip(eps, result.paths, strict=True)):
+        kind = outcome(result, i)
+        counts[kind] += 1
+        c = OUTCOME_COLOURS[kind]
+        ax.plot([ep.x, ep.goal_x], [ep.y, ep.goal_y], color=c, lw=0.5, ls=":", alpha=0.6)
+        ax.plot(path[:, 0], path[:, 1], color=c, lw=1.2, alpha=0.9)
+        ax.plot([ep.x], [ep.y], marker="o", ms=4, color=c, mec="black", mew=0.5)
+        ax.plot([ep.goal_x], [ep.goal_y], marker="*", ms=9, color=c, mec="black", mew=0.5)
+        if kind == "collision":
+            ax.plot([path[-1, 0]], [path[-1, 1]], marker="x", ms=6, color="black")
+    handles = [
+        plt.Line2D([], [], color=OUTCOME_COLOURS[k], lw=2, label=f"{k}: {counts[k]}") for k in OUTCOME_COLOURS
+    ]
+    handles += [
+        plt.Line2D([], [], ls="", marker="o", color="grey", mec="black", label="start"),
+        plt.Line2D([], [], ls="", marker="*", ms=9, color="grey", mec="black", label="goal"),
+        plt.Line2D([], [], ls="", marker="x", color="black", label="collision point"),
+        plt.Line2D([], [], ls=":", color="grey", label="start–goal pair"),
+    ]
+    ax.legend(handles=handles, fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
+    ax.set_xlim(ox, ox + width)
+    ax.set_ylim(oy, oy + height)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title(
+        f"{Path(checkpoint).name} on {grid.name}: {len(eps)} test episodes, greedy, "
+        f"{sim.task.max_steps_eval}-step cap",
+        fontsize=10,
+    )
+    fig.tight_layout()
+    out = _save(fig, output, dpi)
+    plt.close(fig)
+    return out, counts

@@ -1,0 +1,120 @@
+"""`curinav plot` and `curinav plot-episodes`: PNGs from a fake run and a random checkpoint."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from curinav_ros.cli.main import main
+from curinav_ros.learning.checkpoint import save_random_policy
+from curinav_ros.learning.plots import aggregate, read_run
+from curinav_ros.learning.trainer import PROGRESS_FIELDS
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+def fake_run(directory, variant, steps, reward_offset=0.0):
+    directory.mkdir(parents=True)
+    (directory / "config.yaml").write_text(f"variant: {variant}\nrun: {{seed: 1}}\n")
+    lines = [",".join(PROGRESS_FIELDS)]
+    for s in steps:
+        row = {k: 0.0 for k in PROGRESS_FIELDS}
+        row.update(env_steps=s, updates=s // 50, avg_reward=s / 1000 + reward_offset, avg_steps=400 - s / 100)
+        lines.append(",".join(str(row[k]) for k in PROGRESS_FIELDS))
+    (directory / "progress.csv").write_text("\n".join(lines) + "\n")
+    return directory
+
+
+def test_plot_groups_runs_by_variant(tmp_path, capsys):
+    runs = [
+        fake_run(tmp_path / "a1", "icm_entropy", [0, 1000, 2000, 3000]),
+        fake_run(tmp_path / "a2", "icm_entropy", [0, 1500, 2500], 1.0),
+        fake_run(tmp_path / "a3", "icm_entropy", [500, 2000, 4000], -1.0),
+        fake_run(tmp_path / "b1", "a3c_minus", [0, 2000, 4000]),
+    ]
+    out = tmp_path / "figs" / "curves.png"
+    assert main(["plot", *map(str, runs), "-o", str(out)]) == 0
+    assert out.read_bytes().startswith(PNG_MAGIC)
+    assert str(out) in capsys.readouterr().out
+    assert read_run(runs[0]).variant == "icm_entropy"
+
+
+def test_aggregate_bands(tmp_path):
+    offsets = [0.0, 1.0, 5.0]
+    runs = [read_run(fake_run(tmp_path / f"r{i}", "v", [0, 1000, 2000], o)) for i, o in enumerate(offsets)]
+    grid, mean, low, high, band = aggregate(runs, "avg_reward", points=5)
+    assert grid[0] == 0 and grid[-1] == 2000
+    half = 1.96 * np.std(offsets, ddof=1) / math.sqrt(3)
+    np.testing.assert_allclose(mean, grid / 1000 + 2.0)
+    np.testing.assert_allclose(high - mean, half)
+    np.testing.assert_allclose(mean - low, half)
+    assert "1.96" in band
+    grid, mean, low, high, band = aggregate(runs[:2], "avg_reward", points=5)
+    np.testing.assert_allclose(low, grid / 1000)
+    np.testing.assert_allclose(high, grid / 1000 + 1.0)
+    assert "min" in band
+
+
+def test_common_grid_is_the_overlap(tmp_path):
+    short = read_run(fake_run(tmp_path / "s", "v", [0, 1000]))
+    runs = [short, read_run(fake_run(tmp_path / "l", "v", [0, 5000]))]
+    grid, *_ = aggregate(runs, "avg_steps")
+    assert grid[0] == 0 and grid[-1] == 1000
+
+
+def test_variant_falls_back_to_directory_name(tmp_path):
+    run = fake_run(tmp_path / "myrun", "x", [0, 10])
+    (run / "config.yaml").unlink()
+    assert read_run(run).variant == "myrun"
+
+
+def test_run_without_progress_is_a_clear_error(tmp_path, capsys):
+    good = fake_run(tmp_path / "good", "v", [0, 10])
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    assert main(["plot", str(good), str(empty), "-o", str(tmp_path / "c.png")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and str(empty) in err and "no progress.csv" in err
+    assert not (tmp_path / "c.png").exists()
+
+
+def test_header_only_progress_is_a_clear_error(tmp_path, capsys):
+    run = fake_run(tmp_path / "new", "v", [])
+    assert main(["plot", str(run), "-o", str(tmp_path / "c.png")]) == 2
+    assert "no evaluations recorded yet" in capsys.readouterr().err
+
+
+def test_missing_run_directory(tmp_path, capsys):
+    assert main(["plot", str(tmp_path / "nope"), "-o", str(tmp_path / "c.png")]) == 2
+    assert "no such run directory" in capsys.readouterr().err
+
+
+def test_plot_episodes_png(tmp_path, capsys):
+    ckpt = tmp_path / "random.pt"
+    save_random_policy(ckpt, seed=3)
+    out = tmp_path / "traj.png"
+    args = ["--model", str(ckpt), "--map", "map1", "--episodes", "3", "-o", str(out)]
+    assert main(["plot-episodes", *args]) == 0
+    assert out.read_bytes().startswith(PNG_MAGIC)
+    printed = capsys.readouterr().out
+    counts = [int(printed.split(kind)[1].split(",")[0]) for kind in ("success ", "collision ", "timeout ")]
+    assert sum(counts) == 3
+
+
+def test_plot_episodes_bad_checkpoint(tmp_path, capsys):
+    bad = tmp_path / "bad.pt"
+    bad.write_bytes(b"\x00" * 64)
+    assert main(["plot-episodes", "--model", str(bad), "-o", str(tmp_path / "t.png")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "truncated or corrupt" in err
+
+
+@pytest.mark.parametrize("episodes", ["0", "-2"])
+def test_plot_episodes_bad_count(tmp_path, capsys, episodes):
+    ckpt = tmp_path / "random.pt"
+    save_random_policy(ckpt)
+    args = ["--model", str(ckpt), "--episodes", episodes, "-o", str(tmp_path / "t.png")]
+    assert main(["plot-episodes", *args]) == 2
+    assert "--episodes" in capsys.readouterr().err
