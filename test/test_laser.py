@@ -137,7 +137,7 @@ def test_observation_carries_scaled_ranges(make_map):
 
 
 @pytest.mark.parametrize("name", ["map1", "map2"])
-def test_index_cell_size_does_not_change_ranges(name):
+def test_index_layout_does_not_change_ranges(name):
     from curinav_ros.core.walls import SegmentGrid
 
     world = World(load_map(name))
@@ -146,6 +146,8 @@ def test_index_cell_size_does_not_change_ranges(name):
     eps = [sampler.sample(rng) for _ in range(300)]
     x, y, h = (np.array([getattr(e, k) for e in eps]) for k in ("x", "y", "heading"))
     ranges = world.scan(x, y, h)
-    for cell in (0.05, 0.13, 0.4):
-        world.index = SegmentGrid.build(world.segments, cell)
-        np.testing.assert_array_equal(world.scan(x, y, h), ranges, err_msg=f"cell {cell}")
+    for cell, fine, dense_threshold in [(0.05, 1, 8), (0.13, 1, 8), (0.4, 1, 8), (0.3, 4, 2), (0.5, 10, 0)]:
+        world.index = SegmentGrid.build(world.segments, cell, fine=fine, dense_threshold=dense_threshold)
+        if fine > 1:
+            assert world.index.dense.any()
+        np.testing.assert_array_equal(world.scan(x, y, h), ranges, err_msg=f"cell {cell} fine {fine}")

@@ -17,11 +17,45 @@ from curinav_ros.core.walls import SegmentGrid
 _PARALLEL_EPS = 1e-15
 
 
+@njit(cache=True, fastmath=False, inline="always")
+def _nearest_in(seg, start, items, c, px, py, dx, dy, best):  # pragma: no cover - compiled
+    """Nearest hit t < best among the segments listed in cell ``c`` (else best)."""
+    for m in range(start[c], start[c + 1]):
+        s = items[m]
+        ax = seg[s, 0]
+        ay = seg[s, 1]
+        ex = seg[s, 2] - ax
+        ey = seg[s, 3] - ay
+        denom = dx * ey - dy * ex
+        if abs(denom) < _PARALLEL_EPS:
+            continue
+        wx = ax - px
+        wy = ay - py
+        t = (wx * ey - wy * ex) / denom
+        u = (wx * dy - wy * dx) / denom
+        if t >= 0.0 and 0.0 <= u <= 1.0 and t < best:
+            best = t
+    return best
+
+
+@njit(cache=True, fastmath=False, inline="always")
+def _dda_init(p, d, i, cell, origin):  # pragma: no cover - compiled
+    """Grid walk along one axis from cell i: (step, t of the next boundary, t per cell)."""
+    if d > 0.0:
+        return 1, ((i + 1) * cell + origin - p) / d, cell / d
+    if d < 0.0:
+        return -1, (i * cell + origin - p) / d, -cell / d
+    return 0, np.inf, np.inf
+
+
 @njit(cache=True, fastmath=False)
 def _cast(
     xs, ys, headings, beam_cos, beam_sin, max_range,
-    seg, x0, y0, cell, nx, ny, cell_start, cell_items, out,
+    seg, x0, y0, cell, nx, ny, cell_start, cell_items,
+    dense, fine, fine_start, fine_items, out,
 ):  # pragma: no cover - compiled
+    fcell = cell / fine
+    fnx = nx * fine
     for b in range(xs.shape[0]):
         px = xs[b]
         py = ys[b]
@@ -35,50 +69,38 @@ def _cast(
             best = max_range
             ix = int(np.floor((px - x0) / cell))
             iy = int(np.floor((py - y0) / cell))
-            if dx > 0.0:
-                step_x = 1
-                t_max_x = ((ix + 1) * cell + x0 - px) / dx
-                t_dx = cell / dx
-            elif dx < 0.0:
-                step_x = -1
-                t_max_x = (ix * cell + x0 - px) / dx
-                t_dx = -cell / dx
-            else:
-                step_x = 0
-                t_max_x = np.inf
-                t_dx = np.inf
-            if dy > 0.0:
-                step_y = 1
-                t_max_y = ((iy + 1) * cell + y0 - py) / dy
-                t_dy = cell / dy
-            elif dy < 0.0:
-                step_y = -1
-                t_max_y = (iy * cell + y0 - py) / dy
-                t_dy = -cell / dy
-            else:
-                step_y = 0
-                t_max_y = np.inf
-                t_dy = np.inf
+            step_x, t_max_x, t_dx = _dda_init(px, dx, ix, cell, x0)
+            step_y, t_max_y, t_dy = _dda_init(py, dy, iy, cell, y0)
+            t_enter = 0.0
             while 0 <= ix < nx and 0 <= iy < ny:
                 c = iy * nx + ix
-                for m in range(cell_start[c], cell_start[c + 1]):
-                    s = cell_items[m]
-                    ax = seg[s, 0]
-                    ay = seg[s, 1]
-                    ex = seg[s, 2] - ax
-                    ey = seg[s, 3] - ay
-                    denom = dx * ey - dy * ex
-                    if abs(denom) < _PARALLEL_EPS:
-                        continue
-                    wx = ax - px
-                    wy = ay - py
-                    t = (wx * ey - wy * ex) / denom
-                    u = (wx * dy - wy * dx) / denom
-                    if t >= 0.0 and 0.0 <= u <= 1.0 and t < best:
-                        best = t
                 t_exit = min(t_max_x, t_max_y)
+                if not dense[c]:
+                    best = _nearest_in(seg, cell_start, cell_items, c, px, py, dx, dy, best)
+                else:
+                    # Walk the fine cells of this coarse cell from where the ray
+                    # entered it (clamped: the entry point lies on its border).
+                    lo_x = ix * fine
+                    lo_y = iy * fine
+                    fx = int(np.floor((px + t_enter * dx - x0) / fcell))
+                    fy = int(np.floor((py + t_enter * dy - y0) / fcell))
+                    fx = min(max(fx, lo_x), lo_x + fine - 1)
+                    fy = min(max(fy, lo_y), lo_y + fine - 1)
+                    fstep_x, ft_max_x, ft_dx = _dda_init(px, dx, fx, fcell, x0)
+                    fstep_y, ft_max_y, ft_dy = _dda_init(py, dy, fy, fcell, y0)
+                    while lo_x <= fx < lo_x + fine and lo_y <= fy < lo_y + fine:
+                        best = _nearest_in(seg, fine_start, fine_items, fy * fnx + fx, px, py, dx, dy, best)
+                        if best <= min(ft_max_x, ft_max_y):
+                            break
+                        if ft_max_x < ft_max_y:
+                            fx += fstep_x
+                            ft_max_x += ft_dx
+                        else:
+                            fy += fstep_y
+                            ft_max_y += ft_dy
                 if best <= t_exit:
                     break  # nothing in a later cell can be nearer
+                t_enter = t_exit
                 if t_max_x < t_max_y:
                     ix += step_x
                     t_max_x += t_dx
@@ -113,6 +135,7 @@ def cast_rays(
     _cast(
         x, y, heading, beam_trig[0], beam_trig[1], float(max_range),
         grid.segments, grid.x0, grid.y0, grid.cell, grid.nx, grid.ny,
-        grid.cell_start, grid.cell_items, out,
+        grid.cell_start, grid.cell_items,
+        grid.dense, grid.fine, grid.fine_start, grid.fine_items, out,
     )
     return out

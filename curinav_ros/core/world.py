@@ -24,18 +24,12 @@ FORWARD, TURN_LEFT, TURN_RIGHT = 0, 1, 2
 NUM_ACTIONS = 3
 ACTION_NAMES = ("forward", "left", "right")
 
-# Grid cell (m) of the laser's acceleration index: a speed knob, not a method
-# parameter; any value gives the same ranges. Few long walls favour big cells
-# (fewer cells to walk), many short ones (angled walls drawn as pixel
-# staircases) small cells (fewer segments to test per cell), so the cell is
-# half the side of the square holding one segment on average, within bounds.
-INDEX_CELL_MIN, INDEX_CELL_MAX = 0.05, 0.3
-
-
-def index_cell(grid: OccupancyMap, num_segments: int) -> float:
-    width, height = grid.size_m
-    cell = 0.5 * math.sqrt(width * height / max(num_segments, 1))
-    return min(max(cell, INDEX_CELL_MIN), INDEX_CELL_MAX)
+# The laser's acceleration index: coarse cells of INDEX_CELL m, and cells
+# crowded with short segments (angled walls drawn as pixel staircases) split
+# INDEX_FINE x INDEX_FINE. Speed knobs, not method parameters: any values give
+# bit-identical ranges.
+INDEX_CELL = 0.3
+INDEX_FINE = 6
 
 
 def wrap_angle(a: np.ndarray | float) -> np.ndarray | float:
@@ -70,7 +64,7 @@ class World:
         self.robot = robot or RobotConfig()
         self.laser = laser or LaserConfig()
         self.segments = wall_segments(grid)
-        self.index = SegmentGrid.build(self.segments, index_cell(grid, len(self.segments)))
+        self.index = SegmentGrid.build(self.segments, INDEX_CELL, fine=INDEX_FINE)
         self.beam_angles = np.asarray(self.laser.beam_angles(), dtype=np.float64)
         self._beam_trig = (np.cos(self.beam_angles), np.sin(self.beam_angles))
         self.space = pymunk.Space()
