@@ -52,8 +52,63 @@ def _run_sim(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_train(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--config", default="icm_entropy", help="training variant name or YAML path (default icm_entropy)"
+    )
+    parser.add_argument("--map", default=None, help="training map (default: the config's run.map)")
+    parser.add_argument(
+        "--seconds", type=float, default=15.0, help="duration of each measurement, s (default 15)"
+    )
+    parser.add_argument(
+        "--warmup", type=float, default=5.0, help="warm-up after every worker's first update, s (default 5)"
+    )
+    parser.add_argument(
+        "--settings",
+        nargs="+",
+        default=None,
+        metavar="WxB",
+        help="workers x robots per worker to measure (default: 1x1 2x1 2x16 2x64)",
+    )
+    parser.set_defaults(func=_run_train)
+
+
+def _parse_setting(text: str) -> tuple[int, int]:
+    try:
+        w, b = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise ValueError(f"--settings: expected WORKERSxB like 2x16, got {text!r}") from None
+    if w < 1 or b < 1:
+        raise ValueError(f"--settings: workers and B must be >= 1, got {text!r}")
+    return w, b
+
+
+def _run_train(args: argparse.Namespace) -> int:
+    from curinav_ros.bench.train_bench import DEFAULT_SETTINGS, bench_train, load_note
+    from curinav_ros.cli.train_cmd import resolve_train_config
+
+    if not args.seconds > 0:
+        raise ValueError(f"--seconds must be > 0, got {args.seconds}")
+    if args.warmup < 0:
+        raise ValueError(f"--warmup must be >= 0, got {args.warmup}")
+    settings = [_parse_setting(s) for s in args.settings] if args.settings else DEFAULT_SETTINGS
+    path = resolve_train_config(args.config)
+    print(
+        f"curinav bench train: {path.name}, {args.seconds:g} s per setting after a "
+        f"{args.warmup:g} s warm-up, worker processes only (no evaluator); {load_note()}",
+        flush=True,
+    )
+    print(f"  {'workers':>7}  {'B':>4}  {'env steps/s':>12}  {'updates/s':>10}", flush=True)
+    for w, b in settings:
+        (r,) = bench_train(path, [(w, b)], seconds=args.seconds, warmup_s=args.warmup, map_name=args.map)
+        print(f"  {w:>7}  {b:>4}  {r.env_steps_per_s:>12,.0f}  {r.updates_per_s:>10,.2f}", flush=True)
+    print("  (env steps = robot-steps: K x B per update, as in progress.csv)")
+    return 0
+
+
 BENCHMARKS: dict[str, tuple[str, Registrar]] = {
     "sim": ("simulator speed: laser, env steps at B=1 and batched", _add_sim),
+    "train": ("training throughput: env steps/s and updates/s of the A3C workers", _add_train),
 }
 
 
