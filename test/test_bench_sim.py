@@ -18,7 +18,7 @@ def test_bench_sim_returns_positive_finite_numbers():
     assert expected <= set(r)
     for key, value in r.items():
         assert isinstance(value, float) and math.isfinite(value), key
-        if key != "laser_max_abs_diff_m":
+        if key not in ("laser_max_abs_diff_m", "load_1min_before"):
             assert value > 0, key
     assert r["laser_max_abs_diff_m"] < 1e-9  # naive and fast lasers agree
 

@@ -10,6 +10,7 @@ against the same wall segments, in the same pymunk space the collisions use.
 from __future__ import annotations
 
 import math
+import os
 import time
 from collections.abc import Callable
 
@@ -77,6 +78,10 @@ def bench_sim(
     map_name: str = "map1", seconds: float = 2.0, batch: int = 64, seed: int = 0
 ) -> dict[str, float]:
     """Measure the simulator; returns a dict of rates (per second) and a sanity diff."""
+    try:
+        load_before = os.getloadavg()[0]
+    except OSError:  # pragma: no cover - not on Linux/macOS
+        load_before = math.nan
     sim1 = NavSim(map_name, num_robots=1)
     world = sim1.world
     poses = _poses(sim1, 512, seed)
@@ -118,4 +123,6 @@ def bench_sim(
         "laser_max_abs_diff_m": diff,
         "batch": float(batch),
         "wall_segments": float(world.segments.shape[0]),
+        "load_1min_before": float(load_before),
+        "cpu_count": float(os.cpu_count() or 1),
     }

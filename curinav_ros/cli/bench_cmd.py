@@ -48,7 +48,8 @@ def _run_sim(args: argparse.Namespace) -> int:
     for name, wall, cpu in rows:
         fmt = "{:,.1f}x" if "speed-up" in name else "{:,.0f}"
         print(f"  {name:<{width}}  {fmt.format(r[wall]):>12}  {fmt.format(r[cpu]):>12}")
-    print(f"  (fast and naive laser agree to {r['laser_max_abs_diff_m']:.1e} m)")
+    print(f"  (fast and naive laser agree to {r['laser_max_abs_diff_m']:.1e} m; "
+          f"{int(r['cpu_count'])} cores, 1-min load average {r['load_1min_before']:.2f} before the run)")
     return 0
 
 
