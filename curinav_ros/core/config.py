@@ -82,7 +82,7 @@ class SimConfig:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any] | None, source: str = "config") -> SimConfig:
-        return _build(cls, data or {}, source)
+        return build_dataclass(cls, data or {}, source)
 
     @classmethod
     def from_yaml(cls, path: str | Path) -> SimConfig:
@@ -96,28 +96,49 @@ class SimConfig:
         return cls.from_dict(data, str(path))
 
 
-def _build(cls: type, data: Any, where: str) -> Any:
-    """Build dataclass ``cls`` from a dict, naming the offending field on error."""
+def build_dataclass(cls: type, data: Any, where: str) -> Any:
+    """Build dataclass ``cls`` from a dict, naming the offending field on error.
+
+    Missing fields keep their defaults; nested dataclasses are built recursively.
+    """
     if not isinstance(data, dict):
         raise ConfigError(f"{where}: expected a mapping, got {type(data).__name__}")
-    known = {f.name: f for f in fields(cls)}
-    unknown = sorted(set(data) - set(known))
+    known = {f.name for f in fields(cls)}
+    unknown = sorted(set(data) - known)
     if unknown:
-        raise ConfigError(f"{where}: unknown field(s) {', '.join(unknown)}; known: {', '.join(known)}")
-    kwargs = {}
+        raise ConfigError(
+            f"{where}: unknown field(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}"
+        )
     defaults = cls()
+    kwargs = {}
     for name, value in data.items():
-        default = getattr(defaults, name)
-        if is_dataclass(default):
-            kwargs[name] = _build(type(default), value, f"{where}.{name}")
-        elif isinstance(default, bool) or not isinstance(value, (int, float)) or isinstance(value, bool):
-            if type(value) is not type(default):
-                raise ConfigError(
-                    f"{where}.{name}: expected {type(default).__name__}, got {value!r}"
-                )
-            kwargs[name] = value
-        elif isinstance(default, int) and not isinstance(value, int):
-            raise ConfigError(f"{where}.{name}: expected an integer, got {value!r}")
-        else:
-            kwargs[name] = type(default)(value)
+        kwargs[name] = _convert(getattr(defaults, name), value, f"{where}.{name}")
     return cls(**kwargs)
+
+
+def _convert(default: Any, value: Any, where: str) -> Any:
+    if is_dataclass(default):
+        return build_dataclass(type(default), value, where)
+    if isinstance(default, bool):
+        if not isinstance(value, bool):
+            raise ConfigError(f"{where}: expected true or false, got {value!r}")
+        return value
+    if isinstance(default, int):
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(f"{where}: expected an integer, got {value!r}")
+        return value
+    if isinstance(default, float):
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise ConfigError(f"{where}: expected a number, got {value!r}")
+        return float(value)
+    if isinstance(default, tuple):
+        if not isinstance(value, (list, tuple)) or len(value) != len(default):
+            raise ConfigError(f"{where}: expected a list of {len(default)}, got {value!r}")
+        return tuple(
+            _convert(d, v, f"{where}[{i}]") for i, (d, v) in enumerate(zip(default, value, strict=True))
+        )
+    if default is None or isinstance(default, str):
+        if value is not None and not isinstance(value, str):
+            raise ConfigError(f"{where}: expected a string, got {value!r}")
+        return value
+    raise ConfigError(f"{where}: unsupported field type {type(default).__name__}")

@@ -120,55 +120,72 @@ class NavSim:
         return self.obs.copy()
 
     # -- stepping ------------------------------------------------------------
-    def step(self, actions: np.ndarray | Sequence[int] | int) -> StepResult:
-        """Apply one discrete action (0 forward, 1 left, 2 right) per robot."""
-        actions = self._check_actions(actions)
-        forward, turn = self.world.action_motion(actions)
-        return self.step_motion(forward, turn)
+    def step(
+        self, actions: np.ndarray | Sequence[int] | int, robots: np.ndarray | None = None
+    ) -> StepResult:
+        """Apply one discrete action (0 forward, 1 left, 2 right) per robot.
 
-    def step_motion(self, forward: np.ndarray, turn: np.ndarray) -> StepResult:
+        With ``robots`` (indices), only those robots step, ``actions`` has one
+        entry per listed robot, and the result covers just them; the others
+        keep still (e.g. finished episodes of an evaluation batch).
+        """
+        count = self.num_robots if robots is None else len(robots)
+        actions = self._check_actions(actions, count)
+        forward, turn = self.world.action_motion(actions)
+        return self.step_motion(forward, turn, robots)
+
+    def step_motion(
+        self, forward: np.ndarray, turn: np.ndarray, robots: np.ndarray | None = None
+    ) -> StepResult:
         """Step with a continuous motion per robot: turn (rad), then drive (m).
 
         ``step`` is this with the paper's discrete actions; the ROS sim_node
         uses it directly to integrate arbitrary Twists.
         """
-        if self.done.any():
-            ended = np.flatnonzero(self.done).tolist()
+        idx = slice(None) if robots is None else np.asarray(robots, dtype=np.int64)
+        if self.done[idx].any():
+            ended = np.arange(self.num_robots)[idx][self.done[idx]].tolist()
             raise RuntimeError(f"robots {ended} have no running episode; call reset() or reset_done()")
-        prev_xy = self.pose[:, :2].copy()
-        moved = self.world.move(self.pose[:, 0], self.pose[:, 1], self.pose[:, 2], forward, turn)
-        self.pose[:, 0] = moved.x
-        self.pose[:, 1] = moved.y
-        self.pose[:, 2] = moved.heading
-        self.steps += 1
+        pose = self.pose[idx]
+        goal = self.goal[idx]
+        moved = self.world.move(pose[:, 0], pose[:, 1], pose[:, 2], forward, turn)
+        new_xy = np.stack([moved.x, moved.y], axis=1)
         r = compute_reward(
             self.config.reward,
             self.config.task.goal_radius,
-            prev_xy,
-            self.pose[:, :2],
-            self.pose[:, 2],
-            self.goal,
+            pose[:, :2],
+            new_xy,
+            moved.heading,
+            goal,
             moved.collided,
         )
+        self.pose[idx, 0] = moved.x
+        self.pose[idx, 1] = moved.y
+        self.pose[idx, 2] = moved.heading
+        self.steps[idx] += 1
+        steps = self.steps[idx]
         terminated = r.reached | r.collided
-        truncated = (self.steps >= self.max_steps) & ~terminated
-        self.done = terminated | truncated
+        truncated = (steps >= self.max_steps) & ~terminated
+        self.done[idx] = terminated | truncated
         info = {
             "r_main": r.main,
             "r_position": r.position,
             "r_orientation": r.orientation,
             "reached": r.reached,
             "collided": r.collided,
-            "steps": self.steps.copy(),
+            "steps": steps.copy(),
         }
-        return StepResult(self._observe(), r.total, terminated, truncated, info)
+        obs = self._observe(None if robots is None else idx)
+        if robots is not None:
+            obs = obs[idx]
+        return StepResult(obs, r.total, terminated, truncated, info)
 
-    def _check_actions(self, actions: np.ndarray | Sequence[int] | int) -> np.ndarray:
+    def _check_actions(self, actions: np.ndarray | Sequence[int] | int, count: int) -> np.ndarray:
         a = np.asarray(actions)
         if a.ndim == 0:
             a = a.reshape(1)
-        if a.shape != (self.num_robots,):
-            raise ValueError(f"expected {self.num_robots} actions, got shape {a.shape}")
+        if a.shape != (count,):
+            raise ValueError(f"expected {count} actions, got shape {a.shape}")
         if not np.issubdtype(a.dtype, np.integer):
             if not np.all(np.equal(np.mod(a, 1), 0)):
                 raise ValueError(f"actions must be integers 0..{NUM_ACTIONS - 1}, got {a.tolist()}")

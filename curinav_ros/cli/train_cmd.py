@@ -1,0 +1,74 @@
+"""`curinav train`: asynchronous A3C (+ ICM) on one map."""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import replace
+from pathlib import Path
+
+from curinav_ros.core.config import ConfigError
+from curinav_ros.core.maps import load_map
+from curinav_ros.resources import config_dir
+
+DEFAULT_CONFIG = "icm_entropy"
+
+
+def resolve_train_config(name_or_path: str) -> Path:
+    """A bundled variant name (``icm_entropy``) or a path to a YAML file."""
+    path = Path(name_or_path)
+    if path.is_file():
+        return path
+    bundled = config_dir() / "train" / f"{name_or_path}.yaml"
+    if bundled.is_file():
+        return bundled
+    names = sorted(p.stem for p in (config_dir() / "train").glob("*.yaml"))
+    raise ConfigError(f"no training config '{name_or_path}': not a file, nor one of {', '.join(names)}")
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("train", help="train a policy with A3C (+ ICM)")
+    p.add_argument(
+        "--config", default=DEFAULT_CONFIG, help="variant name or YAML path (default: %(default)s)"
+    )
+    p.add_argument("--workers", type=int, help="worker processes (overrides run.workers)")
+    p.add_argument("--robots-per-worker", type=int, help="robots B per worker simulator")
+    p.add_argument("--steps", type=int, help="env-step budget (overrides run.total_env_steps)")
+    p.add_argument("--map", help="training map (overrides run.map)")
+    p.add_argument("--seed", type=int, help="run seed")
+    p.add_argument("--out", default=None, help="run directory (default: runs/<variant>)")
+    p.add_argument("--resume", action="store_true", help="continue the run in --out from its checkpoint")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from curinav_ros.learning.config import TrainConfig
+    from curinav_ros.learning.trainer import TrainingError, train
+
+    config = TrainConfig.from_yaml(resolve_train_config(args.config))
+    out = Path(args.out or f"runs/{config.variant}")
+    if args.resume:
+        # A resumed run keeps its own config (saved in its checkpoint); only the
+        # budget may be extended.
+        fixed = [
+            f"--{n}" for n in ("workers", "robots_per_worker", "map", "seed") if getattr(args, n) is not None
+        ]
+        if fixed:
+            raise ConfigError(f"--resume keeps the run's own settings; drop {' '.join(fixed)}")
+    else:
+        overrides = {
+            "workers": args.workers,
+            "robots_per_worker": args.robots_per_worker,
+            "total_env_steps": args.steps,
+            "map": args.map,
+            "seed": args.seed,
+        }
+        overrides = {k: v for k, v in overrides.items() if v is not None}
+        config = replace(config, run=replace(config.run, **overrides))
+        config.validate("command line")
+        # Fail here, with the map's own error, rather than in every worker.
+        load_map(config.run.map)
+    try:
+        return train(config, out, resume=args.resume, total_env_steps=args.steps, progress=not args.quiet)
+    except TrainingError as exc:
+        raise ConfigError(str(exc)) from None

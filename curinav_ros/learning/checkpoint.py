@@ -1,0 +1,172 @@
+"""Checkpoints: written atomically, loaded as untrusted input.
+
+A checkpoint is a plain dict of tensors and primitives (so
+``torch.load(weights_only=True)`` can read it) holding the weights, the
+optimizer statistics, the configs, the map and the counters, under a format
+name and version. Loading validates all of it and raises ``CheckpointError``
+with a one-line reason: missing, truncated, not a curinav checkpoint, another
+format version, or another architecture / observation size.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+import zipfile
+from pathlib import Path
+from typing import Any
+
+import torch
+
+from curinav_ros.core.config import ConfigError, SimConfig, build_dataclass
+from curinav_ros.core.observation import observation_size
+from curinav_ros.learning.config import TrainConfig
+from curinav_ros.learning.networks import ICM, ActorCritic, IcmSpec, NetworkSpec
+
+FORMAT = "curinav-checkpoint"
+VERSION = 1
+
+
+class CheckpointError(ValueError):
+    """A checkpoint cannot be used; the message says which file and why."""
+
+
+def atomic_write_bytes(path: Path, write: Any) -> None:
+    """Call ``write(file)`` on a temp file beside ``path``, then rename it over ``path``."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        os.fchmod(fd, 0o644)  # mkstemp makes 0600; results are meant to be shared
+        with os.fdopen(fd, "wb") as f:
+            write(f)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def save_checkpoint(
+    path: str | Path,
+    *,
+    actor_critic: ActorCritic,
+    icm: ICM | None,
+    config: TrainConfig,
+    counters: dict[str, float],
+    optim_ac: dict | None = None,
+    optim_icm: dict | None = None,
+) -> None:
+    data = {
+        "format": FORMAT,
+        "version": VERSION,
+        "network": actor_critic.spec.to_dict(),
+        "icm_network": icm.spec.to_dict() if icm is not None else None,
+        "obs_size": observation_size(actor_critic.spec.num_beams),
+        "actor_critic": actor_critic.state_dict(),
+        "icm": icm.state_dict() if icm is not None else None,
+        "optim_actor_critic": optim_ac,
+        "optim_icm": optim_icm,
+        "train_config": config.to_dict(),
+        "map": config.run.map,
+        "counters": dict(counters),
+    }
+    atomic_write_bytes(Path(path), lambda f: torch.save(data, f))
+
+
+def load_checkpoint(path: str | Path) -> dict[str, Any]:
+    """Read and validate a checkpoint; returns its dict (see ``save_checkpoint``)."""
+    path = Path(path)
+    if not path.is_file():
+        raise CheckpointError(f"{path}: no such checkpoint file")
+    try:
+        data = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # noqa: BLE001 - any unpickler failure means an unusable file
+        # torch's own message may advise weights_only=False: never for an untrusted file.
+        kind = (
+            "truncated or corrupt"
+            if isinstance(exc, (EOFError, RuntimeError, zipfile.BadZipFile))
+            else type(exc).__name__
+        )
+        raise CheckpointError(f"{path}: not a readable checkpoint ({kind})") from None
+    if not isinstance(data, dict) or data.get("format") != FORMAT:
+        raise CheckpointError(f"{path}: not a curinav checkpoint (no '{FORMAT}' format marker)")
+    if data.get("version") != VERSION:
+        raise CheckpointError(
+            f"{path}: checkpoint format version {data.get('version')!r}, this curinav reads {VERSION}"
+        )
+    for key in ("network", "actor_critic", "train_config", "counters", "obs_size"):
+        if key not in data:
+            raise CheckpointError(f"{path}: checkpoint lacks '{key}'")
+    try:
+        data["train_config_obj"] = TrainConfig.from_dict(data["train_config"], f"{path}: train_config")
+        spec = build_dataclass(NetworkSpec, data["network"], f"{path}: network")
+        icm_spec = (
+            build_dataclass(IcmSpec, data["icm_network"], f"{path}: icm_network")
+            if data.get("icm_network") is not None
+            else None
+        )
+    except ConfigError as exc:
+        raise CheckpointError(str(exc)) from None
+    sim: SimConfig = data["train_config_obj"].sim
+    if data["obs_size"] != observation_size(spec.num_beams) or spec.num_beams != sim.laser.num_beams:
+        raise CheckpointError(
+            f"{path}: observation size mismatch: network reads {spec.num_beams} beams "
+            f"(obs {data['obs_size']}), its simulator config has {sim.laser.num_beams}"
+        )
+    data["network_spec"] = spec
+    data["icm_spec"] = icm_spec
+    _check_state(path, "actor_critic", ActorCritic(spec), data["actor_critic"])
+    if icm_spec is not None:
+        _check_state(path, "icm", ICM(icm_spec), data.get("icm"))
+    return data
+
+
+def _check_state(path: Path, name: str, model: torch.nn.Module, state: Any) -> None:
+    expected = model.state_dict()
+    if not isinstance(state, dict):
+        raise CheckpointError(f"{path}: '{name}' weights are missing")
+    missing = sorted(set(expected) - set(state))
+    extra = sorted(set(state) - set(expected))
+    if missing or extra:
+        raise CheckpointError(
+            f"{path}: architecture mismatch in '{name}': missing {missing[:3]}, unexpected {extra[:3]}"
+        )
+    for key, tensor in expected.items():
+        got = state[key]
+        if not isinstance(got, torch.Tensor) or got.shape != tensor.shape:
+            shape = tuple(got.shape) if isinstance(got, torch.Tensor) else type(got).__name__
+            raise CheckpointError(
+                f"{path}: architecture mismatch in '{name}.{key}': "
+                f"expected {tuple(tensor.shape)}, got {shape}"
+            )
+        if not torch.isfinite(got).all():
+            raise CheckpointError(f"{path}: '{name}.{key}' holds NaN or infinite weights")
+
+
+def build_models(data: dict[str, Any]) -> tuple[ActorCritic, ICM | None]:
+    """Models with the weights of a validated checkpoint dict."""
+    actor_critic = ActorCritic(data["network_spec"])
+    actor_critic.load_state_dict(data["actor_critic"])
+    icm = None
+    if data["icm_spec"] is not None:
+        icm = ICM(data["icm_spec"])
+        icm.load_state_dict(data["icm"])
+    return actor_critic, icm
+
+
+def save_random_policy(
+    path: str | Path, sim_config: SimConfig | None = None, seed: int = 0, use_lstm: bool = True
+) -> None:
+    """An untrained but valid checkpoint (for tests and smoke runs)."""
+    sim = sim_config or SimConfig()
+    base = TrainConfig()
+    config = TrainConfig.from_dict(
+        {**base.to_dict(), "sim": sim.to_dict(), "network": {"use_lstm": use_lstm}}
+    )
+    torch.manual_seed(seed)
+    model = ActorCritic(NetworkSpec(num_beams=sim.laser.num_beams, use_lstm=use_lstm))
+    save_checkpoint(
+        path, actor_critic=model, icm=None, config=config, counters={"env_steps": 0, "updates": 0}
+    )

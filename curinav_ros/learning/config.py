@@ -1,0 +1,96 @@
+"""Training configuration: every hyperparameter of SPEC.md with the paper's value
+as the default. ``config/train/*.yaml`` set the variant-specific ones."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from curinav_ros.core.config import ConfigError, SimConfig, build_dataclass
+
+
+@dataclass(frozen=True)
+class A3CConfig:
+    lr: float = 1e-4
+    betas: tuple[float, float] = (0.9, 0.999)
+    eps: float = 1e-8
+    rollout_steps: int = 50  # K
+    gamma: float = 0.99
+    beta: float = 0.01  # entropy coefficient (0 for A3C- and ICM)
+    value_coef: float = 0.5  # total = policy + value_coef * value
+    grad_clip: float = 40.0  # max grad norm, actor-critic
+
+
+@dataclass(frozen=True)
+class IcmConfig:
+    enabled: bool = True
+    lambda_f: float = 0.2  # forward-loss weight in the ICM loss
+    intrinsic_clip: float = 0.045  # R_i clipped at this (authors' code)
+    lambda_i: float = 1.0  # R = R_e + lambda_i * R_i
+    lr: float = 1e-4  # own shared Adam, same betas/eps as the actor-critic
+
+
+@dataclass(frozen=True)
+class NetworkConfig:
+    use_lstm: bool = True
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    map: str = "map1"
+    workers: int = 2
+    robots_per_worker: int = 1  # B; 1 is the paper's setting
+    total_env_steps: int = 20_000_000  # budget; the paper's is 3M updates
+    seed: int = 1
+    eval_interval_s: float = 60.0  # the evaluator's period
+    eval_episodes: int = 100  # of the fixed, seeded training-map set
+    checkpoint_interval_s: float = 300.0
+    stop_at_success: float = 1.01  # stop early when an evaluation reaches this (>1 = never)
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    variant: str = "icm_entropy"
+    network: NetworkConfig = field(default_factory=NetworkConfig)
+    a3c: A3CConfig = field(default_factory=A3CConfig)
+    icm: IcmConfig = field(default_factory=IcmConfig)
+    run: RunConfig = field(default_factory=RunConfig)
+    sim: SimConfig = field(default_factory=SimConfig)
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], source: str = "config") -> TrainConfig:
+        return build_dataclass(cls, data or {}, source)
+
+    @classmethod
+    def from_yaml(cls, path: str | Path) -> TrainConfig:
+        path = Path(path)
+        try:
+            data = yaml.safe_load(path.read_text())
+        except OSError as exc:
+            raise ConfigError(f"{path}: cannot read config: {exc.strerror}") from None
+        except yaml.YAMLError as exc:
+            raise ConfigError(f"{path}: not valid YAML: {exc}") from None
+        cfg = cls.from_dict(data, str(path))
+        cfg.validate(str(path))
+        return cfg
+
+    def validate(self, where: str = "config") -> None:
+        checks = [
+            (self.a3c.lr > 0, "a3c.lr", self.a3c.lr),
+            (self.a3c.rollout_steps >= 1, "a3c.rollout_steps", self.a3c.rollout_steps),
+            (0 < self.a3c.gamma <= 1, "a3c.gamma", self.a3c.gamma),
+            (self.a3c.beta >= 0, "a3c.beta", self.a3c.beta),
+            (0 <= self.icm.lambda_f <= 1, "icm.lambda_f", self.icm.lambda_f),
+            (self.run.workers >= 1, "run.workers", self.run.workers),
+            (self.run.robots_per_worker >= 1, "run.robots_per_worker", self.run.robots_per_worker),
+            (self.run.eval_episodes >= 1, "run.eval_episodes", self.run.eval_episodes),
+        ]
+        for ok, name, value in checks:
+            if not ok:
+                raise ConfigError(f"{where}: {name} has an invalid value {value!r}")

@@ -1,0 +1,134 @@
+"""The evaluation protocol (SPEC.md): greedy policy, a fixed seeded episode set
+per map, 400-step cap; all episodes of a set run as one batch of robots."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from curinav_ros.core.config import SimConfig
+from curinav_ros.core.maps import load_map
+from curinav_ros.core.sim import NavSim
+from curinav_ros.core.task import Episode, EpisodeSampler
+from curinav_ros.learning.checkpoint import atomic_write_bytes
+from curinav_ros.learning.networks import ActorCritic
+from curinav_ros.resources import maps_dir
+
+EVAL_SEED = 20180415  # the fixed test set ("300 random episodes", paper Sec. IV)
+VALIDATION_SEED = 777  # the training-time evaluator's own set, so model selection
+# never looks at the test set
+
+
+def episodes_file(map_name: str) -> Path:
+    return maps_dir() / "episodes" / f"{map_name}.json"
+
+
+def generate_episodes(map_: str, count: int, seed: int, sim: SimConfig | None = None) -> list[Episode]:
+    """``count`` episodes drawn deterministically from ``seed``."""
+    sim = sim or SimConfig()
+    sampler = EpisodeSampler(load_map(map_), sim.robot, sim.task)
+    rng = np.random.default_rng(seed)
+    return [sampler.sample(rng) for _ in range(count)]
+
+
+def write_episode_set(path: Path, map_name: str, episodes: list[Episode], seed: int) -> None:
+    doc = {
+        "map": map_name,
+        "seed": seed,
+        "episodes": [[e.x, e.y, e.heading, e.goal_x, e.goal_y] for e in episodes],
+    }
+    text = json.dumps(doc, indent=0).encode()
+    atomic_write_bytes(path, lambda f: f.write(text))
+
+
+def test_episodes(map_: str, count: int = 300, sim: SimConfig | None = None) -> list[Episode]:
+    """The fixed test set of a map: the saved file under maps/episodes/ for a
+    bundled map, else generated from EVAL_SEED (identical for every policy)."""
+    path = episodes_file(map_)
+    if path.is_file():
+        doc = json.loads(path.read_text())
+        saved = [Episode(*map(float, row)) for row in doc["episodes"]]
+        if len(saved) >= count:
+            return saved[:count]
+    return generate_episodes(map_, count, EVAL_SEED, sim)
+
+
+@dataclass
+class EvalResult:
+    map: str
+    success: np.ndarray  # bool per episode
+    collision: np.ndarray
+    timeout: np.ndarray
+    steps: np.ndarray  # int per episode
+    total_reward: np.ndarray  # extrinsic, per episode
+    paths: list[np.ndarray] = field(default_factory=list)  # (steps+1, 3) poses if recorded
+
+    def summary(self) -> dict[str, float]:
+        ok = self.success
+        steps_ok = self.steps[ok] if ok.any() else np.array([np.nan])
+        return {
+            "episodes": int(ok.size),
+            "success_pct": 100.0 * float(ok.mean()),
+            "collision_pct": 100.0 * float(self.collision.mean()),
+            "timeout_pct": 100.0 * float(self.timeout.mean()),
+            "steps_mean": float(self.steps.mean()),
+            "steps_std": float(self.steps.std()),
+            "steps_success_mean": float(np.mean(steps_ok)),
+            "steps_success_std": float(np.std(steps_ok)),
+            "reward_mean": float(self.total_reward.mean()),
+        }
+
+
+@torch.no_grad()
+def evaluate(
+    model: ActorCritic,
+    map_: str,
+    episodes: list[Episode],
+    sim_config: SimConfig,
+    record_paths: bool = False,
+) -> EvalResult:
+    """Run every episode greedily to its end (goal, collision or the evaluation cap)."""
+    n = len(episodes)
+    sim = NavSim(map_, num_robots=n, config=sim_config, max_steps=sim_config.task.max_steps_eval)
+    for i, ep in enumerate(episodes):
+        sim.set_episode(i, ep)
+    obs = sim.obs.copy()
+    state = model.initial_state(n)  # kept for all n robots; only active rows advance
+    success = np.zeros(n, dtype=bool)
+    collision = np.zeros(n, dtype=bool)
+    timeout = np.zeros(n, dtype=bool)
+    steps = np.zeros(n, dtype=np.int64)
+    total = np.zeros(n)
+    paths = [[sim.pose[i].copy()] for i in range(n)] if record_paths else []
+    active = np.arange(n)
+    while active.size:
+        rows = torch.from_numpy(active)
+        sub = None if state is None else (state[0][rows], state[1][rows])
+        logits, _, sub = model(torch.from_numpy(obs[active]), sub)
+        if state is not None:
+            state[0][rows], state[1][rows] = sub
+        actions = logits.argmax(dim=1).numpy()
+        r = sim.step(actions, robots=active)
+        obs[active] = r.obs
+        total[active] += r.reward
+        steps[active] = r.info["steps"]
+        success[active] = r.info["reached"]
+        collision[active] = r.info["collided"]
+        timeout[active] = r.truncated
+        if record_paths:
+            for i in active.tolist():
+                paths[i].append(sim.pose[i].copy())
+        active = active[~(r.terminated | r.truncated)]
+    return EvalResult(
+        map=str(map_),
+        success=success,
+        collision=collision,
+        timeout=timeout,
+        steps=steps,
+        total_reward=total,
+        paths=[np.asarray(p) for p in paths],
+    )

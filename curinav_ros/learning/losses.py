@@ -1,0 +1,75 @@
+"""Returns and losses of A3C and the ICM (SPEC.md: A3C, Networks), each in one place.
+
+Tensors are time-major: (T, B) for a rollout of T steps of B robots.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+import torch.nn.functional as F
+
+
+def n_step_returns(
+    rewards: torch.Tensor,
+    terminated: torch.Tensor,
+    truncated: torch.Tensor,
+    truncated_values: torch.Tensor,
+    bootstrap: torch.Tensor,
+    gamma: float,
+) -> torch.Tensor:
+    """G_t = R_t + gamma * next, where next is
+    0 after a terminal step, V(final obs) after a truncated step (the step cap is
+    not terminal), G_{t+1} within an episode, and V(s_T) = ``bootstrap`` after the
+    last step of the rollout. All inputs (T, B) float except bootstrap (B,)."""
+    returns = torch.empty_like(rewards)
+    following = bootstrap
+    for t in range(rewards.shape[0] - 1, -1, -1):
+        cont = 1.0 - terminated[t] - truncated[t]
+        following = rewards[t] + gamma * (cont * following + truncated[t] * truncated_values[t])
+        returns[t] = following
+    return returns
+
+
+@dataclass
+class A3CLoss:
+    total: torch.Tensor
+    policy: torch.Tensor
+    value: torch.Tensor
+    entropy: torch.Tensor  # summed over steps (for logging, mean = entropy / steps)
+
+
+def a3c_loss(
+    logits: torch.Tensor,
+    values: torch.Tensor,
+    actions: torch.Tensor,
+    returns: torch.Tensor,
+    beta: float,
+    value_coef: float,
+) -> A3CLoss:
+    """policy = -sum(log pi(a|s) * A + beta * H), value = sum 0.5 (G - V)^2,
+    total = policy + value_coef * value. Sums run over the rollout's steps; over
+    robots (the B axis) they are averaged, so B = 1 is exactly the paper's loss."""
+    log_probs = F.log_softmax(logits, dim=-1)
+    entropy = -(log_probs.exp() * log_probs).sum(-1)
+    taken = log_probs.gather(-1, actions.unsqueeze(-1)).squeeze(-1)
+    advantages = (returns - values).detach()
+    robots = logits.shape[1]
+    policy = -(taken * advantages + beta * entropy).sum() / robots
+    value = (0.5 * (returns - values).pow(2)).sum() / robots
+    return A3CLoss(policy + value_coef * value, policy, value, entropy.sum() / robots)
+
+
+def icm_loss(
+    inverse_logits: torch.Tensor, forward_error: torch.Tensor, actions: torch.Tensor, lambda_f: float
+) -> torch.Tensor:
+    """(1 - lambda_f) * inverse cross-entropy + lambda_f * forward loss, both means
+    over the transitions."""
+    inverse = F.cross_entropy(inverse_logits, actions)
+    return (1.0 - lambda_f) * inverse + lambda_f * forward_error.mean()
+
+
+def intrinsic_reward(forward_error: torch.Tensor, clip: float, scale: float) -> torch.Tensor:
+    """R_i = lambda_i * min(forward error, clip), detached (a reward, not a loss)."""
+    return scale * forward_error.detach().clamp(max=clip)

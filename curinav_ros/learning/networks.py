@@ -1,0 +1,162 @@
+"""The actor-critic and the Intrinsic Curiosity Module (SPEC.md: Networks).
+
+Observations are ``[laser (num_beams), goal (3)]`` as made by
+``core.observation.make_observation``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from curinav_ros.core.observation import GOAL_FEATURES
+from curinav_ros.core.world import NUM_ACTIONS
+
+LstmState = tuple[torch.Tensor, torch.Tensor]
+
+
+@dataclass(frozen=True)
+class NetworkSpec:
+    """Architecture of the actor-critic (stored in checkpoints, checked on load)."""
+
+    num_beams: int = 72
+    use_lstm: bool = True
+    conv_channels: int = 8
+    conv1_kernel: int = 5
+    conv2_kernel: int = 3
+    conv_stride: int = 2
+    fc1: int = 64
+    fc2: int = 16
+    lstm_cells: int = 16
+    num_actions: int = NUM_ACTIONS
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class IcmSpec:
+    num_beams: int = 72
+    encoder: tuple[int, int, int] = (128, 64, 16)
+    inverse_hidden: int = 32
+    forward_hidden: tuple[int, int] = (64, 32)
+    num_actions: int = NUM_ACTIONS
+
+    def to_dict(self) -> dict:
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
+
+
+def _conv_out(n: int, kernel: int, stride: int) -> int:
+    return (n - kernel) // stride + 1
+
+
+class ActorCritic(nn.Module):
+    """laser -> conv(8,k5,s2) ELU -> conv(8,k3,s2) ELU -> FC64 ELU -> FC16 ELU;
+    [., goal] -> LSTM16 (optional); [., goal] -> policy logits and value."""
+
+    def __init__(self, spec: NetworkSpec) -> None:
+        super().__init__()
+        self.spec = spec
+        s = spec
+        self.conv1 = nn.Conv1d(1, s.conv_channels, s.conv1_kernel, stride=s.conv_stride)
+        self.conv2 = nn.Conv1d(s.conv_channels, s.conv_channels, s.conv2_kernel, stride=s.conv_stride)
+        n = _conv_out(_conv_out(s.num_beams, s.conv1_kernel, s.conv_stride), s.conv2_kernel, s.conv_stride)
+        self.fc1 = nn.Linear(s.conv_channels * n, s.fc1)
+        self.fc2 = nn.Linear(s.fc1, s.fc2)
+        core_out = s.fc2 + GOAL_FEATURES
+        if s.use_lstm:
+            self.lstm = nn.LSTMCell(core_out, s.lstm_cells)
+            core_out = s.lstm_cells
+        self.policy = nn.Linear(core_out + GOAL_FEATURES, s.num_actions)
+        self.value = nn.Linear(core_out + GOAL_FEATURES, 1)
+
+    def initial_state(self, batch: int) -> LstmState | None:
+        if not self.spec.use_lstm:
+            return None
+        zeros = torch.zeros(batch, self.spec.lstm_cells)
+        return zeros, zeros.clone()
+
+    def embed(self, obs: torch.Tensor) -> torch.Tensor:
+        """Per-step features before the LSTM, for any leading batch shape (..., obs)."""
+        lead = obs.shape[:-1]
+        obs = obs.reshape(-1, obs.shape[-1])
+        laser, goal = obs[:, : self.spec.num_beams], obs[:, self.spec.num_beams :]
+        x = F.elu(self.conv1(laser.unsqueeze(1)))
+        x = F.elu(self.conv2(x))
+        x = F.elu(self.fc1(x.flatten(1)))
+        x = F.elu(self.fc2(x))
+        return torch.cat([x, goal], dim=1).reshape(*lead, -1)
+
+    def heads(self, core: torch.Tensor, goal: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        z = torch.cat([core, goal], dim=-1)
+        return self.policy(z), self.value(z).squeeze(-1)
+
+    def forward(
+        self, obs: torch.Tensor, state: LstmState | None
+    ) -> tuple[torch.Tensor, torch.Tensor, LstmState | None]:
+        """One step for a batch: obs (B, obs) -> logits (B, A), value (B,), new state."""
+        core = self.embed(obs)
+        if self.spec.use_lstm:
+            state = self.lstm(core, state)
+            core = state[0]
+        logits, value = self.heads(core, obs[:, self.spec.num_beams :])
+        return logits, value, state
+
+    def unroll(
+        self, obs: torch.Tensor, state: LstmState | None, starts: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor, LstmState | None]:
+        """A rollout: obs (T, B, obs); ``starts[t, b]`` is 1.0 where a new episode
+        begins at step t (its LSTM state is zeroed there). Returns logits (T, B, A),
+        values (T, B) and the state after the last step."""
+        core = self.embed(obs)  # the feed-forward part batched over all T*B steps
+        if self.spec.use_lstm:
+            outs = []
+            h, c = state
+            for t in range(obs.shape[0]):
+                keep = (1.0 - starts[t]).unsqueeze(1)
+                h, c = self.lstm(core[t], (h * keep, c * keep))
+                outs.append(h)
+            core = torch.stack(outs)
+            state = (h, c)
+        logits, values = self.heads(core, obs[..., self.spec.num_beams :])
+        return logits, values, state
+
+
+def _mlp(sizes: list[int], last_activation: bool) -> nn.Sequential:
+    layers: list[nn.Module] = []
+    for i in range(len(sizes) - 1):
+        layers.append(nn.Linear(sizes[i], sizes[i + 1]))
+        if last_activation or i < len(sizes) - 2:
+            layers.append(nn.ELU())
+    return nn.Sequential(*layers)
+
+
+class ICM(nn.Module):
+    """Encoder phi: laser -> 128 -> 64 -> 16 (ELU); inverse: [phi_t, phi_t1] -> 32 ELU
+    -> logits; forward: [phi_t, onehot(a)] -> 64 ELU -> 32 ELU -> phi_hat_t1."""
+
+    def __init__(self, spec: IcmSpec) -> None:
+        super().__init__()
+        self.spec = spec
+        enc = list(spec.encoder)
+        self.encoder = _mlp([spec.num_beams, *enc], last_activation=True)
+        self.inverse = _mlp([2 * enc[-1], spec.inverse_hidden, spec.num_actions], last_activation=False)
+        self.forward_model = _mlp(
+            [enc[-1] + spec.num_actions, *spec.forward_hidden, enc[-1]], last_activation=False
+        )
+
+    def forward(
+        self, laser: torch.Tensor, next_laser: torch.Tensor, actions: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """Batch (N, beams), (N, beams), (N,) -> inverse logits (N, A), per-transition
+        forward error 0.5 * mean_d (phi_hat - phi_t1)^2, shape (N,)."""
+        phi = self.encoder(laser)
+        phi_next = self.encoder(next_laser)
+        inverse_logits = self.inverse(torch.cat([phi, phi_next], dim=1))
+        onehot = F.one_hot(actions, self.spec.num_actions).to(phi.dtype)
+        phi_hat = self.forward_model(torch.cat([phi, onehot], dim=1))
+        forward_error = 0.5 * (phi_hat - phi_next).pow(2).mean(dim=1)
+        return inverse_logits, forward_error

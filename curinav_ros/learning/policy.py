@@ -1,0 +1,60 @@
+"""A trained policy for deployment: load a checkpoint, act greedily.
+
+Used by ``curinav evaluate`` and the ROS ``policy_node``; it holds the LSTM
+state between calls, and ``reset()`` starts a new episode (a new goal).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from curinav_ros.core.config import SimConfig
+from curinav_ros.learning.checkpoint import CheckpointError, build_models, load_checkpoint
+from curinav_ros.learning.networks import ActorCritic
+
+__all__ = ["CheckpointError", "Policy", "default_model_path"]
+
+DEFAULT_MODEL = "map1_icm_entropy.pt"
+
+
+def default_model_path() -> Path:
+    """The bundled Map1 policy shipped inside the package."""
+    return Path(__file__).resolve().parent.parent / "models" / DEFAULT_MODEL
+
+
+class Policy:
+    def __init__(self, model: ActorCritic, sim_config: SimConfig, source: str = "") -> None:
+        self.model = model.eval()
+        self.sim_config = sim_config
+        self.source = source
+        self._state = model.initial_state(1)
+
+    @classmethod
+    def load(cls, path: str | Path | None = None) -> Policy:
+        path = Path(path) if path else default_model_path()
+        data = load_checkpoint(path)
+        model, _ = build_models(data)
+        return cls(model, data["train_config_obj"].sim, str(path))
+
+    @property
+    def num_beams(self) -> int:
+        return self.model.spec.num_beams
+
+    @property
+    def obs_size(self) -> int:
+        return self.model.spec.num_beams + 3
+
+    def reset(self) -> None:
+        self._state = self.model.initial_state(1)
+
+    @torch.no_grad()
+    def act(self, obs: np.ndarray) -> int:
+        """Greedy action (0 forward, 1 left, 2 right) for one observation."""
+        obs = np.asarray(obs, dtype=np.float32)
+        if obs.shape != (self.obs_size,):
+            raise ValueError(f"observation has shape {obs.shape}, the model needs ({self.obs_size},)")
+        logits, _, self._state = self.model(torch.from_numpy(obs).unsqueeze(0), self._state)
+        return int(logits.argmax(dim=1).item())

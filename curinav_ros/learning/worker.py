@@ -1,0 +1,199 @@
+"""One A3C worker: owns a simulator of B robots, collects rollouts of K steps
+with a local copy of the shared networks, and pushes gradients to them.
+
+The rollout runs without autograd; the update then re-runs the networks over
+the whole rollout at once (the feed-forward layers batched over all T x B
+steps), which gives the same gradients as keeping the graph step by step.
+"""
+
+from __future__ import annotations
+
+import signal
+import traceback
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+
+from curinav_ros.core.sim import NavSim
+from curinav_ros.learning.config import TrainConfig
+from curinav_ros.learning.losses import a3c_loss, icm_loss, intrinsic_reward, n_step_returns
+from curinav_ros.learning.networks import ICM, ActorCritic, LstmState
+
+
+@dataclass
+class SharedTraining:
+    """What every worker shares: the models, their optimizers, counters, stop flag."""
+
+    actor_critic: ActorCritic
+    icm: ICM | None
+    optim_ac: torch.optim.Optimizer
+    optim_icm: torch.optim.Optimizer | None
+    env_steps: object  # mp.Value('q')
+    updates: object  # mp.Value('q')
+    episodes: object  # mp.Value('q')
+    # Running sums since the coordinator last read them:
+    # [entropy sum, entropy count, intrinsic sum, intrinsic count]
+    stats: object  # mp.Array('d', 4)
+    stop: object  # mp.Event
+
+
+@dataclass
+class Rollout:
+    obs: torch.Tensor  # (T, B, obs)
+    next_laser: torch.Tensor  # (T, B, beams): laser after each step (before any reset)
+    actions: torch.Tensor  # (T, B) long
+    rewards: torch.Tensor  # (T, B) extrinsic
+    terminated: torch.Tensor  # (T, B) float
+    truncated: torch.Tensor  # (T, B) float
+    truncated_values: torch.Tensor  # (T, B): V(final obs) where truncated, else 0
+    starts: torch.Tensor  # (T, B): 1.0 where an episode starts at this step
+    state: LstmState | None  # LSTM state entering the rollout (detached)
+    bootstrap: torch.Tensor  # (B,) V(s_T)
+
+
+def _masked(state: LstmState | None, starts: torch.Tensor) -> LstmState | None:
+    """Zero the LSTM state of robots whose episode starts now."""
+    if state is None:
+        return None
+    keep = (1.0 - starts).unsqueeze(1)
+    return state[0] * keep, state[1] * keep
+
+
+class Worker:
+    def __init__(self, rank: int, config: TrainConfig, shared: SharedTraining, seed: int) -> None:
+        self.rank = rank
+        self.config = config
+        self.shared = shared
+        self.sim = NavSim(config.run.map, config.run.robots_per_worker, config.sim)
+        self.beams = config.sim.laser.num_beams
+        self.actor_critic = ActorCritic(shared.actor_critic.spec)
+        self.icm = ICM(shared.icm.spec) if shared.icm is not None else None
+        self.obs = torch.from_numpy(self.sim.reset(seed=seed))
+        b = self.sim.num_robots
+        self.state = self.actor_critic.initial_state(b)
+        self.starts = torch.ones(b)
+
+    @torch.no_grad()
+    def collect(self) -> Rollout:
+        k = self.config.a3c.rollout_steps
+        b = self.sim.num_robots
+        model = self.actor_critic
+        entering = self.state
+        obs, next_laser, actions, rewards = [], [], [], []
+        terminated, truncated, trunc_values, starts = [], [], [], []
+        for _ in range(k):
+            state = _masked(self.state, self.starts)
+            logits, _, self.state = model(self.obs, state)
+            action = torch.multinomial(F.softmax(logits, dim=1), 1).squeeze(1)
+            r = self.sim.step(action.numpy())
+            step_obs = torch.from_numpy(r.obs)
+            tv = torch.zeros(b)
+            if r.truncated.any():  # the step cap is not terminal: bootstrap from V(final obs)
+                tv = torch.where(torch.from_numpy(r.truncated), model(step_obs, self.state)[1], tv)
+            obs.append(self.obs)
+            next_laser.append(step_obs[:, : self.beams])
+            actions.append(action)
+            rewards.append(torch.from_numpy(r.reward).float())
+            terminated.append(torch.from_numpy(r.terminated).float())
+            truncated.append(torch.from_numpy(r.truncated).float())
+            trunc_values.append(tv)
+            starts.append(self.starts)
+            done = r.terminated | r.truncated
+            if done.any():
+                self.obs = torch.from_numpy(self.sim.reset_done())
+                with self.shared.episodes.get_lock():
+                    self.shared.episodes.value += int(done.sum())
+            else:
+                self.obs = step_obs
+            self.starts = torch.from_numpy(done).float()
+            if b == 1 and done[0]:
+                break  # the paper's rollout: shorter at episode end
+        bootstrap = model(self.obs, _masked(self.state, self.starts))[1]
+        return Rollout(
+            obs=torch.stack(obs),
+            next_laser=torch.stack(next_laser),
+            actions=torch.stack(actions),
+            rewards=torch.stack(rewards),
+            terminated=torch.stack(terminated),
+            truncated=torch.stack(truncated),
+            truncated_values=torch.stack(trunc_values),
+            starts=torch.stack(starts),
+            state=None if entering is None else (entering[0].detach(), entering[1].detach()),
+            bootstrap=bootstrap,
+        )
+
+    def update(self, ro: Rollout) -> None:
+        a3c, icm_cfg = self.config.a3c, self.config.icm
+        t, b = ro.actions.shape
+        rewards = ro.rewards
+        if self.icm is not None:
+            inv_logits, fwd_err = self.icm(
+                ro.obs[..., : self.beams].reshape(t * b, -1),
+                ro.next_laser.reshape(t * b, -1),
+                ro.actions.reshape(-1),
+            )
+            r_i = intrinsic_reward(fwd_err, icm_cfg.intrinsic_clip, icm_cfg.lambda_i).reshape(t, b)
+            rewards = rewards + r_i
+            loss_icm = icm_loss(inv_logits, fwd_err, ro.actions.reshape(-1), icm_cfg.lambda_f)
+            self._apply(loss_icm, self.icm, self.shared.icm, self.shared.optim_icm, clip=None)
+        returns = n_step_returns(
+            rewards, ro.terminated, ro.truncated, ro.truncated_values, ro.bootstrap, a3c.gamma
+        )
+        logits, values, _ = self.actor_critic.unroll(ro.obs, ro.state, ro.starts)
+        loss = a3c_loss(logits, values, ro.actions, returns, a3c.beta, a3c.value_coef)
+        self._apply(
+            loss.total, self.actor_critic, self.shared.actor_critic, self.shared.optim_ac, a3c.grad_clip
+        )
+        sh = self.shared
+        with sh.env_steps.get_lock():
+            sh.env_steps.value += t * b
+        with sh.updates.get_lock():
+            sh.updates.value += 1
+        with sh.stats.get_lock():
+            sh.stats[0] += float(loss.entropy.detach()) * b
+            sh.stats[1] += t * b
+            if self.icm is not None:
+                sh.stats[2] += float(r_i.sum())
+                sh.stats[3] += t * b
+
+    @staticmethod
+    def _apply(
+        loss: torch.Tensor,
+        local: torch.nn.Module,
+        shared: torch.nn.Module,
+        optimizer: torch.optim.Optimizer,
+        clip: float | None,
+    ) -> None:
+        """Backprop on the local copy, hand its gradients to the shared model, step."""
+        local.zero_grad(set_to_none=True)
+        loss.backward()
+        if clip is not None:
+            torch.nn.utils.clip_grad_norm_(local.parameters(), clip)
+        for lp, sp in zip(local.parameters(), shared.parameters(), strict=True):
+            sp.grad = lp.grad
+        optimizer.step()
+
+    def sync(self) -> None:
+        self.actor_critic.load_state_dict(self.shared.actor_critic.state_dict())
+        if self.icm is not None:
+            self.icm.load_state_dict(self.shared.icm.state_dict())
+
+    def run(self) -> None:
+        while not self.shared.stop.is_set():
+            self.sync()
+            self.update(self.collect())
+
+
+def worker_process(rank: int, config: TrainConfig, shared: SharedTraining, seed: int) -> None:
+    """Entry point of a worker process."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the coordinator handles Ctrl-C
+    torch.set_num_threads(1)
+    torch.manual_seed(seed)
+    np.random.seed(seed % (2**32))
+    try:
+        Worker(rank, config, shared, seed).run()
+    except Exception:
+        traceback.print_exc()
+        raise SystemExit(1) from None

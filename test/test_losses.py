@@ -1,0 +1,100 @@
+"""Returns and losses against values computed by hand (SPEC.md: A3C, Networks)."""
+
+import math
+
+import pytest
+import torch
+
+from curinav_ros.learning.losses import a3c_loss, icm_loss, intrinsic_reward, n_step_returns
+
+
+def col(*xs):  # a (T, 1) tensor: T steps of one robot
+    return torch.tensor(xs, dtype=torch.float32).unsqueeze(1)
+
+
+def returns(rewards, term=(0, 0, 0), trunc=(0, 0, 0), tv=(0, 0, 0), bootstrap=4.0, gamma=0.5):
+    return (
+        n_step_returns(col(*rewards), col(*term), col(*trunc), col(*tv), torch.tensor([bootstrap]), gamma)
+        .squeeze(1)
+        .tolist()
+    )
+
+
+def test_returns_bootstrapped_from_last_value():
+    # G2 = 3 + .5*4 = 5; G1 = 2 + .5*5 = 4.5; G0 = 1 + .5*4.5 = 3.25
+    assert returns([1, 2, 3]) == pytest.approx([3.25, 4.5, 5.0])
+
+
+def test_returns_cut_at_terminal_step():
+    # terminal at t=1: G1 = 2; G0 = 1 + .5*2 = 2; G2 (next episode) = 3 + .5*4 = 5
+    assert returns([1, 2, 3], term=(0, 1, 0)) == pytest.approx([2.0, 2.0, 5.0])
+
+
+def test_returns_truncation_bootstraps_from_final_value():
+    # truncated at t=1 with V(final obs) = 10: G1 = 2 + .5*10 = 7; G0 = 1 + .5*7 = 4.5
+    assert returns([1, 2, 3], trunc=(0, 1, 0), tv=(0, 10, 0)) == pytest.approx([4.5, 7.0, 5.0])
+
+
+def test_returns_terminal_last_step_ignores_bootstrap():
+    assert returns([1, 2, 3], term=(0, 0, 1), bootstrap=100.0) == pytest.approx([1 + 0.5 * 3.5, 3.5, 3.0])
+
+
+def test_a3c_loss_by_hand():
+    logits = torch.tensor([[[0.0, 0.0, 0.0]], [[math.log(2.0), 0.0, 0.0]]])  # (T=2, B=1, 3)
+    values = torch.tensor([[0.5], [1.0]])
+    actions = torch.tensor([[1], [0]])
+    rets = torch.tensor([[1.5], [0.0]])
+    beta = 0.01
+    out = a3c_loss(logits, values, actions, rets, beta=beta, value_coef=0.5)
+    # step 0: pi uniform, log pi(a)=log 1/3, A = 1.0, H = log 3
+    # step 1: pi = (1/2, 1/4, 1/4), log pi(a=0) = log 1/2, A = -1.0,
+    #         H = -(.5 log .5 + 2 * .25 log .25) = 1.5 log 2
+    h0, h1 = math.log(3), 1.5 * math.log(2)
+    policy = -((math.log(1 / 3) * 1.0 + beta * h0) + (math.log(0.5) * -1.0 + beta * h1))
+    value = 0.5 * 1.0**2 + 0.5 * 1.0**2
+    assert out.policy.item() == pytest.approx(policy, rel=1e-6)
+    assert out.value.item() == pytest.approx(value, rel=1e-6)
+    assert out.total.item() == pytest.approx(policy + 0.5 * value, rel=1e-6)
+    assert out.entropy.item() == pytest.approx(h0 + h1, rel=1e-6)
+
+
+def test_a3c_loss_averages_over_robots():
+    logits = torch.zeros(3, 2, 3)
+    values = torch.zeros(3, 2)
+    actions = torch.zeros(3, 2, dtype=torch.long)
+    rets = torch.ones(3, 2)
+    two = a3c_loss(logits, values, actions, rets, 0.01, 0.5)
+    one = a3c_loss(logits[:, :1], values[:, :1], actions[:, :1], rets[:, :1], 0.01, 0.5)
+    assert two.total.item() == pytest.approx(one.total.item())
+
+
+def test_advantage_does_not_train_value_through_policy_loss():
+    values = torch.tensor([[0.3]], requires_grad=True)
+    logits = torch.zeros(1, 1, 3, requires_grad=True)
+    out = a3c_loss(logits, values, torch.tensor([[0]]), torch.tensor([[1.0]]), 0.0, 0.5)
+    out.policy.backward()
+    assert values.grad is None or values.grad.abs().sum() == 0
+    assert logits.grad is not None and logits.grad.abs().sum() > 0
+
+
+def test_icm_loss_and_intrinsic_reward_by_hand():
+    inv_logits = torch.tensor([[0.0, 0.0, 0.0], [math.log(2.0), 0.0, 0.0]])
+    actions = torch.tensor([2, 0])
+    fwd = torch.tensor([0.01, 0.09])
+    ce = (math.log(3) + (-math.log(0.5))) / 2
+    expected = 0.8 * ce + 0.2 * (0.05)
+    assert icm_loss(inv_logits, fwd, actions, lambda_f=0.2).item() == pytest.approx(expected, rel=1e-6)
+    r_i = intrinsic_reward(fwd, clip=0.045, scale=1.0)
+    assert r_i.tolist() == pytest.approx([0.01, 0.045])
+    assert not r_i.requires_grad
+
+
+def test_forward_error_is_half_mean_square():
+    from curinav_ros.learning.networks import ICM, IcmSpec
+
+    icm = ICM(IcmSpec())
+    laser, nxt, a = torch.rand(2, 72), torch.rand(2, 72), torch.tensor([0, 1])
+    _, fwd = icm(laser, nxt, a)
+    phi_next = icm.encoder(nxt)
+    phi_hat = icm.forward_model(torch.cat([icm.encoder(laser), torch.eye(3)[a]], dim=1))
+    torch.testing.assert_close(fwd, 0.5 * ((phi_hat - phi_next) ** 2).mean(dim=1))

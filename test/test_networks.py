@@ -1,0 +1,55 @@
+"""Architecture of SPEC.md: parameter counts (computed by hand) and shapes."""
+
+import torch
+
+from curinav_ros.learning.networks import ICM, ActorCritic, IcmSpec, NetworkSpec
+
+
+def count(model: torch.nn.Module) -> int:
+    return sum(p.numel() for p in model.parameters())
+
+
+def test_actor_critic_parameter_count_with_lstm():
+    # conv1 1*8*5+8=48; conv2 8*8*3+8=200; 72 -> 34 -> 16 samples, so fc1 8*16*64+64=8256;
+    # fc2 64*16+16=1040; LSTMCell(19->16) 4*16*(19+16)+2*4*16=2368; heads on 16+3:
+    # policy 19*3+3=60, value 19+1=20.
+    assert count(ActorCritic(NetworkSpec(use_lstm=True))) == 48 + 200 + 8256 + 1040 + 2368 + 60 + 20
+
+
+def test_actor_critic_parameter_count_without_lstm():
+    # heads on [fc2 (16), goal (3), goal (3)] = 22: policy 22*3+3=69, value 23
+    assert count(ActorCritic(NetworkSpec(use_lstm=False))) == 48 + 200 + 8256 + 1040 + 69 + 23
+
+
+def test_icm_parameter_count():
+    encoder = (72 * 128 + 128) + (128 * 64 + 64) + (64 * 16 + 16)
+    inverse = (32 * 32 + 32) + (32 * 3 + 3)
+    forward = (19 * 64 + 64) + (64 * 32 + 32) + (32 * 16 + 16)
+    assert count(ICM(IcmSpec())) == encoder + inverse + forward
+
+
+def test_shapes_step_and_unroll_agree():
+    torch.manual_seed(0)
+    model = ActorCritic(NetworkSpec())
+    t, b = 5, 3
+    obs = torch.rand(t, b, 75)
+    starts = torch.zeros(t, b)
+    starts[2, 1] = 1.0  # robot 1 starts a new episode at step 2
+    state = model.initial_state(b)
+    logits, values, end_state = model.unroll(obs, state, starts)
+    assert logits.shape == (t, b, 3) and values.shape == (t, b)
+    assert end_state[0].shape == (b, 16)
+    # Step by step, zeroing the state where an episode starts, gives the same outputs.
+    h = model.initial_state(b)
+    for k in range(t):
+        keep = (1 - starts[k]).unsqueeze(1)
+        lg, v, h = model(obs[k], (h[0] * keep, h[1] * keep))
+        torch.testing.assert_close(lg, logits[k])
+        torch.testing.assert_close(v, values[k])
+
+
+def test_icm_outputs():
+    icm = ICM(IcmSpec())
+    inv, fwd = icm(torch.rand(4, 72), torch.rand(4, 72), torch.tensor([0, 1, 2, 0]))
+    assert inv.shape == (4, 3) and fwd.shape == (4,)
+    assert (fwd >= 0).all()
