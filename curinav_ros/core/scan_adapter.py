@@ -142,7 +142,8 @@ class ScanAdapter:
         t_inc = self.laser.angle_increment
         t0 = self.laser.angle_min
         src = g.angle_min + inc * np.arange(g.num_readings)
-        full_circle = abs(inc) * g.num_readings >= 2.0 * math.pi - 1e-9  # each reading covers one increment
+        # each reading covers one increment; LaserScan angles are float32, hence the tolerance
+        full_circle = abs(inc) * g.num_readings >= 2.0 * math.pi * (1.0 - 1e-5)
         wrapped = (src + math.pi) % (2.0 * math.pi) - math.pi
         # Min-pooling windows: the target beam nearest to each reading, if within half a step.
         j = np.rint((wrapped - t0) / t_inc).astype(np.int64)

@@ -142,6 +142,10 @@ def run_node(
         return 1
     except (KeyboardInterrupt, ExternalShutdownException):
         pass  # Ctrl-C / SIGTERM, also while still starting
+    except RuntimeError:
+        if rclpy.ok():
+            raise
+        # Ctrl-C shut the context down under a message being taken: a clean stop all the same.
     finally:
         if node is not None:
             node.destroy_node()

@@ -89,6 +89,9 @@ class PolicyNode(Node):
         except CheckpointError as exc:
             raise StartupError(f"cannot load model: {exc}") from None
         sim = self.policy.sim_config
+        # Warm-up: torch's first forward pass is slow; keep it out of the first command.
+        self.policy.act(np.zeros(self.policy.obs_size, dtype=np.float32))
+        self.policy.reset()
         self.laser = sim.laser
         self.adapter = ScanAdapter(
             sim.laser,
