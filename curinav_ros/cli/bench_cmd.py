@@ -107,9 +107,42 @@ def _run_train(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_policy(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--model", default="", help="policy checkpoint (default: the bundled Map1 policy)")
+    parser.add_argument("--samples", type=int, default=2000, help="scans per scanner shape (default 2000)")
+    parser.add_argument(
+        "--domain-id", type=int, default=59, help="ROS domain id of the in-process node (default 59)"
+    )
+    parser.set_defaults(func=_run_policy)
+
+
+def _run_policy(args: argparse.Namespace) -> int:
+    from curinav_ros.bench.policy_bench import TARGET_P99_MS, bench_policy, load_note
+
+    if args.samples < 100:
+        raise ValueError(f"--samples must be >= 100, got {args.samples}")
+    results = bench_policy(args.model, args.samples, args.domain_id)
+    print(
+        "curinav bench policy: policy_node scan-to-command latency (deserialise LaserScan, adapt, "
+        f"observe, policy forward pass, publish Twist), {args.samples} scans per shape; {load_note()}"
+    )
+    print(f"  {'scanner':<18}  {'p50 ms':>7}  {'p99 ms':>7}  {'max ms':>7}  {'p99 CPU ms':>10}")
+    for r in results:
+        shape = f"{r.readings} x {r.fov_deg:g} deg"
+        print(f"  {shape:<18}  {r.p50_ms:>7.3f}  {r.p99_ms:>7.3f}  {r.max_ms:>7.3f}  {r.cpu_p99_ms:>10.3f}")
+    worst = max(r.p99_ms for r in results)
+    verdict = "meets" if worst <= TARGET_P99_MS else "misses"
+    print(
+        f"  worst p99 {worst:.3f} ms {verdict} the {TARGET_P99_MS:g} ms target "
+        "(wall clock; 'CPU' is this thread's CPU time, i.e. without waiting for other processes)"
+    )
+    return 0
+
+
 BENCHMARKS: dict[str, tuple[str, Registrar]] = {
     "sim": ("simulator speed: laser, env steps at B=1 and batched", _add_sim),
     "train": ("training throughput: env steps/s and updates/s of the A3C workers", _add_train),
+    "policy": ("policy_node scan-to-command latency p50/p99", _add_policy),
 }
 
 

@@ -16,6 +16,7 @@ same (or a newer) stamp is in, which is what the lockstep simulator needs.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
@@ -78,10 +79,13 @@ TOPICS = [
 
 
 class PolicyNode(Node):
-    def __init__(self) -> None:
-        super().__init__(NAME)
+    def __init__(self, **node_kwargs: Any) -> None:
+        """``node_kwargs`` go to rclpy's Node (e.g. context, parameter_overrides: the benchmark)."""
+        super().__init__(NAME, **node_kwargs)
         p = declare_parameters(self, PARAMS)
         self.p = p
+        import torch
+
         from curinav_ros.learning.policy import CheckpointError, Policy
 
         try:
@@ -89,6 +93,8 @@ class PolicyNode(Node):
         except CheckpointError as exc:
             raise StartupError(f"cannot load model: {exc}") from None
         sim = self.policy.sim_config
+        # One thread: the network is tiny, more threads only add hand-off latency and contend.
+        torch.set_num_threads(1)
         # Warm-up: torch's first forward pass is slow; keep it out of the first command.
         self.policy.act(np.zeros(self.policy.obs_size, dtype=np.float32))
         self.policy.reset()
