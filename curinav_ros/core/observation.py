@@ -62,7 +62,9 @@ def make_observation(
     return out
 
 
-@njit(cache=True)
+# Compiled when this module is imported (explicit signature), not at the first
+# call: a ROS policy node must not stall on its first scan after a goal.
+@njit("void(float64[:, ::1], float64[:, ::1], float64[:, ::1], float64, float32[:, ::1])", cache=True)
 def _observation_kernel(ranges, pose, goal, max_range, out):  # pragma: no cover - compiled
     beams = ranges.shape[1]
     for b in range(ranges.shape[0]):
