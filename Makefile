@@ -9,7 +9,7 @@ export ROS_DOMAIN_ID ?= 71
 export AMENT_PREFIX_PATH := $(abspath $(VENV))
 PYTEST_ARGS ?=
 
-.PHONY: test venv lint bench clean
+.PHONY: test venv lint bench clean demo
 
 venv: $(STAMP)
 
@@ -21,6 +21,10 @@ $(STAMP): setup.py setup.cfg package.xml
 
 test: $(STAMP)
 	$(PY) -m pytest -q $(PYTEST_ARGS) test
+
+# sim_node + policy_node over localhost DDS, bundled Map1 policy, 20 episodes, PNG of the paths.
+demo: $(STAMP)
+	$(PY) -m curinav_ros.demo --episodes 20 --map map1 --out demo_trajectories.png
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .

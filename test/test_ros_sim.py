@@ -204,3 +204,41 @@ def test_unknown_map_exits_non_zero_with_one_line(tmp_path: Path) -> None:
     lines = [line for line in proc.log().splitlines() if line.strip()]
     assert len(lines) == 1 and "unknown map 'no_such_map'" in lines[0], proc.log()
     proc.stop()
+
+
+# -- parameters ---------------------------------------------------------------------
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+@pytest.mark.parametrize("node", ["sim_node", "policy_node"])
+def test_config_yaml_lists_every_parameter_with_its_default(node: str) -> None:
+    import importlib
+
+    import yaml
+
+    specs = importlib.import_module(f"curinav_ros.ros.{node}").PARAMS
+    values = yaml.safe_load((REPO / "config" / f"{node}.yaml").read_text())[node]["ros__parameters"]
+    assert values == {s.name: s.default for s in specs}
+
+
+def test_params_file_is_loaded(tmp_path: Path) -> None:
+    text = (REPO / "config" / "sim_node.yaml").read_text().replace('map: "map1"', 'map: "map4"')
+    (tmp_path / "p.yaml").write_text(text)
+    proc = NodeProcess(
+        "sim_node", {}, DOMAIN_ID, tmp_path / "p.log", ["--params-file", str(tmp_path / "p.yaml")]
+    )
+    assert proc.wait_log("map4: realtime at 10 Hz", 60.0), proc.log()
+    assert proc.stop() == 0
+
+
+def test_params_file_with_a_wrong_type_exits_with_one_line(tmp_path: Path) -> None:
+    text = (REPO / "config" / "sim_node.yaml").read_text().replace("rate_hz: 10.0", 'rate_hz: "fast"')
+    (tmp_path / "p.yaml").write_text(text)
+    proc = NodeProcess(
+        "sim_node", {}, DOMAIN_ID, tmp_path / "p.log", ["--params-file", str(tmp_path / "p.yaml")]
+    )
+    assert proc.proc.wait(timeout=60) == 1
+    lines = [line for line in proc.log().splitlines() if line.strip()]
+    assert len(lines) == 1 and "parameter 'rate_hz' must be a double, got 'fast'" in lines[0], lines
+    proc.stop()

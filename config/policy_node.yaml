@@ -1,0 +1,33 @@
+# policy_node parameters (the defaults). Use with:
+#   ros2 run curinav_ros policy_node --ros-args --params-file config/policy_node.yaml
+# On a real robot lower rate_hz (e.g. 3: 0.18 m/s, 24 deg/s), see the README's deploy section.
+policy_node:
+  ros__parameters:
+    # policy checkpoint (.pt); empty = the bundled Map1 policy
+    model: ""
+    # LaserScan input (any beam count and field of view)
+    scan_topic: "scan"
+    # Odometry input (pose in odom_frame)
+    odom_topic: "odom"
+    # goal input, PoseStamped in odom_frame
+    goal_topic: "goal_pose"
+    # velocity command output
+    cmd_topic: "cmd_vel"
+    # publish geometry_msgs/TwistStamped instead of Twist
+    stamped: false
+    # commands per second; sets the velocities (one step per period) ([0.1, 1000])
+    rate_hz: 10.0
+    # timer: act at rate_hz; scan: act once per new scan (lockstep sim) (timer | scan)
+    trigger: "timer"
+    # stop when this close (m) to the goal ([0, 100])
+    goal_tolerance: 0.2
+    # a scan or odometry older than this (s) gives a zero Twist ([0.001, 3600])
+    scan_timeout: 0.5
+    # the only frame goals are accepted in (no TF here)
+    odom_frame: "odom"
+    # frame id of TwistStamped commands
+    base_frame: "base_link"
+    # a reading below range_min is an obstacle at 0 m (REP 117); false: unknown (drivers reporting 0)
+    below_min_is_obstacle: true
+    # scans an invalid (NaN) beam keeps its last valid value before neighbours fill it ([0, 1000])
+    max_hold_scans: 5

@@ -1,0 +1,33 @@
+# sim_node parameters (the defaults). Use with:
+#   ros2 run curinav_ros sim_node --ros-args --params-file config/sim_node.yaml
+# Method numbers (robot, laser, task) are not here but in config/sim.yaml (parameter `config`).
+sim_node:
+  ros__parameters:
+    # bundled map name (map1..map4) or path to a map_server YAML
+    map: "map1"
+    # SimConfig YAML (robot, laser, task sections); empty = the paper's defaults
+    config: ""
+    # realtime: step at rate_hz; lockstep: one step per received command (realtime | lockstep)
+    mode: "realtime"
+    # steps per second; each step integrates the Twist over 1/rate_hz ([0.1, 1000])
+    rate_hz: 10.0
+    # step cap of an episode (outcome 'timeout') ([1, 1e+07])
+    max_steps: 400
+    # start a new episode when one ends (else wait for the reset service)
+    auto_reset: true
+    # seed of the start/goal sampler (episode k is the same on every run) ([0, 2.14748e+09])
+    seed: 0
+    # realtime: a command older than this (s) counts as zero ([0, 3600])
+    cmd_timeout: 0.5
+    # lockstep: republish the state after this long (s) without a command ([0.01, 60])
+    lockstep_resend: 0.25
+    # subscribe geometry_msgs/TwistStamped instead of Twist on cmd_vel
+    stamped: false
+    # frame of /map (identical to the odom frame in simulation)
+    map_frame: "map"
+    # frame of odometry and goals
+    odom_frame: "odom"
+    # robot frame (odometry child frame)
+    base_frame: "base_link"
+    # frame id of the LaserScan (at the robot centre)
+    scan_frame: "base_scan"

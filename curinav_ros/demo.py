@@ -1,0 +1,239 @@
+"""`make demo`: sim_node and policy_node as separate processes over localhost DDS.
+
+The simulator runs in lockstep mode (one step per command, /clock published)
+and the policy node acts on every scan, so 20 evaluation episodes take
+seconds, not the minutes a 10 Hz real-time run would. This process is a third
+node: it records the ``episode`` outcomes and ``odom`` poses, prints each
+outcome and a summary, and draws the trajectories on the map.
+
+    python -m curinav_ros.demo [--episodes 20] [--map map1] [--model CKPT] [--out demo.png]
+    python -m curinav_ros.demo --monitor-only ...   # just the recorder (demo.launch.py starts the nodes)
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from curinav_ros.core.config import TaskConfig
+
+DEFAULT_DOMAIN = 61
+
+
+@dataclass
+class Recording:
+    episodes: list[dict[str, Any]] = field(default_factory=list)
+    poses: list[tuple[float, float, float]] = field(default_factory=list)  # (stamp, x, y)
+
+    def trajectory(self, record: dict[str, Any]) -> np.ndarray:
+        t0, t1 = record["t_start"], record["t_end"]
+        by_stamp = {round(t, 6): (x, y) for t, x, y in self.poses if t0 - 1e-6 <= t < t1 - 1e-6}
+        pts = [by_stamp[t] for t in sorted(by_stamp)]  # a state resent while idle counts once
+        if not pts:
+            pts = [tuple(record["start"][:2])]
+        return np.array([*pts, tuple(record["end"][:2])])
+
+
+def record(
+    domain_id: int, episodes: int, timeout: float, on_episode: Any = None, alive: Any = None
+) -> Recording:
+    """Record ``episode`` and ``odom`` until ``episodes`` outcomes, ``timeout`` s or not ``alive()``."""
+    from nav_msgs.msg import Odometry
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from std_msgs.msg import String
+
+    from curinav_ros.ros import messages as m
+    from curinav_ros.ros import qos
+    from curinav_ros.ros.harness import Listener
+
+    rec = Recording()
+    lis = Listener("demo_monitor", domain_id)
+
+    def on_odom(msg: Odometry) -> None:
+        p = msg.pose.pose.position
+        rec.poses.append((m.from_stamp(msg.header.stamp), p.x, p.y))
+
+    def on_record(msg: String) -> None:
+        if len(rec.episodes) >= episodes:
+            return
+        rec.episodes.append(m.parse_episode(msg))
+        if on_episode is not None:
+            on_episode(rec.episodes[-1])
+
+    try:
+        # Deep reliable history: in lockstep the simulator publishes hundreds of poses a second.
+        deep = QoSProfile(depth=2000, reliability=ReliabilityPolicy.RELIABLE)
+        lis.node.create_subscription(Odometry, "odom", on_odom, deep)
+        lis.node.create_subscription(String, "episode", on_record, qos.EPISODE)
+        deadline = time.monotonic() + timeout
+        while len(rec.episodes) < episodes and time.monotonic() < deadline:
+            if alive is not None and not alive():
+                break
+            lis.executor.spin_once(timeout_sec=0.05)
+    finally:
+        lis.close()
+    return rec
+
+
+def print_episode(record: dict[str, Any]) -> None:
+    print(
+        f"episode {record['episode']:>3}: {record['outcome']:<9} {record['steps']:>4} steps, "
+        f"return {record['return']:+.2f}",
+        flush=True,
+    )
+
+
+def summary(rec: Recording) -> str:
+    n = len(rec.episodes)
+    if n == 0:
+        return "no episode finished"
+    outcomes = [e["outcome"] for e in rec.episodes]
+    goals = [e for e in rec.episodes if e["outcome"] == "goal"]
+    mean_all = float(np.mean([e["steps"] for e in rec.episodes]))
+    mean_goal = f"{np.mean([e['steps'] for e in goals]):.1f}" if goals else "-"
+    return (
+        f"{n} episodes: success {100.0 * len(goals) / n:.0f}% ({len(goals)} goal, "
+        f"{outcomes.count('collision')} collision, {outcomes.count('timeout')} timeout); "
+        f"mean steps {mean_all:.1f} (successful episodes {mean_goal})"
+    )
+
+
+def plot(rec: Recording, map_name: str, out: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from curinav_ros.core.maps import load_map
+
+    grid = load_map(map_name)
+    w, h = grid.size_m
+    ox, oy = grid.origin
+    fig, ax = plt.subplots(figsize=(8, 8 * h / w + 0.6), dpi=110)
+    ax.imshow(grid.occupied, origin="lower", cmap="Greys", extent=(ox, ox + w, oy, oy + h), vmin=0, vmax=1.6)
+    colours = {"goal": "tab:green", "collision": "tab:red", "timeout": "tab:orange"}
+    for e in rec.episodes:
+        xy = rec.trajectory(e)
+        c = colours.get(e["outcome"], "tab:blue")
+        ax.plot(xy[:, 0], xy[:, 1], "-", color=c, lw=1.2, alpha=0.85)
+        ax.plot(*e["start"][:2], "o", color=c, ms=4)
+        ax.plot(*e["goal"], "*", color=c, ms=10, mec="k", mew=0.5)
+    for name, c in colours.items():
+        ax.plot([], [], "-", color=c, label=name)
+    ax.legend(loc="upper right", fontsize=8)
+    ax.set_title(f"{map_name}: {summary(rec)}", fontsize=8)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_aspect("equal")
+    fig.tight_layout()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out)
+    plt.close(fig)
+
+
+def run_demo(args: argparse.Namespace) -> int:
+    from curinav_ros.ros.harness import NodeProcess
+
+    logs = Path(args.log_dir or tempfile.mkdtemp(prefix="curinav_demo_"))
+    sim_params = {
+        "map": args.map,
+        "mode": "lockstep",
+        "rate_hz": 10.0,
+        "max_steps": args.max_steps,
+        "seed": args.seed,
+    }
+    policy_params = {"model": args.model, "trigger": "scan", "rate_hz": 10.0, "use_sim_time": True}
+    model = args.model or "bundled Map1 policy"
+    print(
+        f"curinav demo: sim_node ({args.map}, lockstep) + policy_node ({model}) "
+        f"over localhost DDS, domain {args.domain_id}; logs in {logs}",
+        flush=True,
+    )
+    sim = NodeProcess("sim_node", sim_params, args.domain_id, logs / "sim_node.log")
+    policy = NodeProcess("policy_node", policy_params, args.domain_id, logs / "policy_node.log")
+    try:
+        rec = record(
+            args.domain_id,
+            args.episodes,
+            args.timeout,
+            on_episode=print_episode,
+            alive=lambda: sim.alive() and policy.alive(),
+        )
+    finally:
+        codes = (policy.stop(), sim.stop())
+    ok = len(rec.episodes) == args.episodes
+    print(summary(rec), flush=True)
+    if rec.episodes:
+        plot(rec, args.map, Path(args.out))
+        print(f"trajectories: {args.out}", flush=True)
+    if not ok:
+        for proc in (sim, policy):
+            tail = "\n".join(proc.log().splitlines()[-8:])
+            print(f"--- {proc.node} (exit {proc.proc.returncode}), {proc.log_path}:\n{tail}", file=sys.stderr)
+        print(
+            f"curinav demo: error: only {len(rec.episodes)} of {args.episodes} episodes finished",
+            file=sys.stderr,
+        )
+        return 1
+    if any(c != 0 for c in codes):
+        print(f"curinav demo: error: node exit codes {codes}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="curinav-demo", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--episodes", type=int, default=20, help="episodes to run (default 20)")
+    parser.add_argument("--map", default="map1", help="bundled map or map_server YAML (default map1)")
+    parser.add_argument("--model", default="", help="policy checkpoint (default: the bundled Map1 policy)")
+    parser.add_argument("--out", default="demo_trajectories.png", help="PNG of the trajectories")
+    parser.add_argument("--seed", type=int, default=0, help="episode seed of sim_node (default 0)")
+    parser.add_argument(
+        "--max-steps",
+        type=int,
+        default=TaskConfig().max_steps_eval,
+        help="step cap (default: evaluation cap)",
+    )
+    parser.add_argument(
+        "--domain-id",
+        type=int,
+        default=None,
+        help=f"ROS domain id (default $ROS_DOMAIN_ID, else {DEFAULT_DOMAIN}; with --monitor-only else 0)",
+    )
+    parser.add_argument("--timeout", type=float, default=110.0, help="give up after this many seconds")
+    parser.add_argument("--log-dir", default="", help="where the nodes' logs go (default: a temp dir)")
+    parser.add_argument(
+        "--monitor-only", action="store_true", help="only record and plot (the nodes are started elsewhere)"
+    )
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    from rclpy.utilities import remove_ros_args
+
+    args = build_parser().parse_args(remove_ros_args(["demo", *(sys.argv[1:] if argv is None else argv)])[1:])
+    if args.domain_id is None:
+        args.domain_id = int(os.environ.get("ROS_DOMAIN_ID", 0 if args.monitor_only else DEFAULT_DOMAIN))
+    if args.episodes < 1:
+        print("curinav demo: error: --episodes must be >= 1", file=sys.stderr)
+        return 2
+    if args.monitor_only:
+        rec = record(args.domain_id, args.episodes, args.timeout, on_episode=print_episode)
+        print(summary(rec), flush=True)
+        if rec.episodes:
+            plot(rec, args.map, Path(args.out))
+            print(f"trajectories: {args.out}", flush=True)
+        return 0 if len(rec.episodes) == args.episodes else 1
+    return run_demo(args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
