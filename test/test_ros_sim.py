@@ -242,3 +242,15 @@ def test_params_file_with_a_wrong_type_exits_with_one_line(tmp_path: Path) -> No
     lines = [line for line in proc.log().splitlines() if line.strip()]
     assert len(lines) == 1 and "parameter 'rate_hz' must be a double, got 'fast'" in lines[0], lines
     proc.stop()
+
+
+def test_readme_tables_list_every_parameter_and_topic() -> None:
+    from curinav_ros.ros import policy_node, sim_node
+
+    readme = (REPO / "README.md").read_text()
+    section = readme[readme.index("## ROS 2 nodes") : readme.index("## Installing")]
+    for mod in (sim_node, policy_node):
+        for spec in mod.PARAMS:
+            assert f"| `{spec.name}` |" in section, spec.name
+        for _, name, _, _ in mod.TOPICS:
+            assert f"| `{name}` |" in section, name

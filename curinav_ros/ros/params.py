@@ -39,8 +39,11 @@ class ParamSpec:
             return " | ".join(self.choices)
         if self.min is None and self.max is None:
             return ""
-        lo = "-inf" if self.min is None else f"{self.min:g}"
-        hi = "inf" if self.max is None else f"{self.max:g}"
+        def fmt(v: float) -> str:
+            return str(int(v)) if float(v).is_integer() else f"{v:g}"
+
+        lo = "-inf" if self.min is None else fmt(self.min)
+        hi = "inf" if self.max is None else fmt(self.max)
         return f"[{lo}, {hi}]"
 
     def descriptor(self) -> Any:
