@@ -39,7 +39,7 @@ def small_config(map_path: Path, steps: int, **run) -> TrainConfig:
     return replace(
         cfg,
         a3c=replace(cfg.a3c, lr=1e-3, rollout_steps=20),
-        icm=replace(cfg.icm, lr=1e-3),
+        icm=replace(cfg.icm, lr=1e-3, lambda_i=0.1),  # as config/train/icm_entropy_fast.yaml
         run=replace(
             cfg.run,
             map=str(map_path),
@@ -157,8 +157,10 @@ def test_dead_worker_ends_the_run_with_a_message(box, tmp_path):
     proc = _start_cli(box, out, steps=10**9)
     _wait_for(out / "progress.csv", proc)
     children = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True, text=True).stdout.split()
-    workers = [int(pid) for pid in children if "worker_process" in _cmdline(int(pid)) or True]
-    os.kill(workers[0], signal.SIGKILL)
+    # The coordinator's children: the resource tracker, then workers and the evaluator.
+    spawned = [int(pid) for pid in children if "spawn_main" in _cmdline(int(pid))]
+    assert spawned, children
+    os.kill(spawned[0], signal.SIGKILL)
     output, _ = proc.communicate(timeout=60)
     assert proc.returncode != 0
     assert "died" in output, output

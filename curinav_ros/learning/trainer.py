@@ -10,6 +10,7 @@ on budget, Ctrl-C or a dead worker.
 from __future__ import annotations
 
 import math
+import os
 import queue
 import signal
 import sys
@@ -87,7 +88,8 @@ def evaluator_process(
     try:
         episodes = generate_episodes(config.run.map, config.run.eval_episodes, VALIDATION_SEED, config.sim)
         model = ActorCritic(shared.actor_critic.spec)
-        while not shared.stop.wait(interval):
+        parent = os.getppid()
+        while not shared.stop.wait(interval) and os.getppid() == parent:
             env_steps, updates = shared.env_steps.value, shared.updates.value
             model.load_state_dict(shared.actor_critic.state_dict())
             summary = evaluate(model, config.run.map, episodes, config.sim).summary()
@@ -191,6 +193,9 @@ class Trainer:
                     status, message = 1, f"{who} died (exit code {code}); its traceback is above"
                     break
                 if sh.env_steps.value >= cfg.run.total_env_steps:
+                    break
+                if 0 < cfg.run.max_wall_s <= self.counters["wall_seconds"]:
+                    message = f"wall-time budget of {cfg.run.max_wall_s:.0f} s reached"
                     break
                 try:
                     env_steps, updates, summary, weights = results.get(timeout=1.0)

@@ -8,6 +8,7 @@ steps), which gives the same gradients as keeping the graph step by step.
 
 from __future__ import annotations
 
+import os
 import signal
 import traceback
 from dataclasses import dataclass
@@ -181,7 +182,9 @@ class Worker:
             self.icm.load_state_dict(self.shared.icm.state_dict())
 
     def run(self) -> None:
-        while not self.shared.stop.is_set():
+        parent = os.getppid()
+        # Stop with the coordinator: also when it was killed and never set `stop`.
+        while not self.shared.stop.is_set() and os.getppid() == parent:
             self.sync()
             self.update(self.collect())
 
