@@ -129,6 +129,7 @@ def test_360_beam_scans_with_inf_and_nan_give_valid_commands(
     lis, robot, proc = setup
     robot.goal_pub.publish(m.make_goal(*GOAL, m.to_stamp(robot.t), "odom"))
     assert proc.wait_log("new goal (2.00, 1.00)", 10.0), proc.log()
+    assert lis.spin_until(lambda: command(robot.cmds[-1]) != (0.0, 0.0), 10.0), proc.log()
     cmds = robot.commands_for(1.5)
     assert len(cmds) >= 10
     assert all(is_valid(c) for c in cmds), cmds

@@ -88,6 +88,8 @@ class _Plan:
     geometry: ScanGeometry
     src_index: np.ndarray  # source readings that fall in some target window, sorted by target
     src_target: np.ndarray  # their target beam, same length (non-decreasing)
+    window_targets: np.ndarray  # target beams that have readings in their window
+    window_starts: np.ndarray  # where each of those windows starts in src_index (for reduceat)
     fallback: np.ndarray  # per target beam: source index covering it when its window is empty, or -1
     covered: np.ndarray  # bool per target beam: inside the scanner's field
     field_deg: float  # the scanner's field of view
@@ -164,7 +166,8 @@ class ScanAdapter:
                 fallback[t] = k
         covered = has_window | (fallback >= 0)
         field_deg = 360.0 if full_circle else math.degrees(abs(inc) * (g.num_readings - 1))
-        return _Plan(g, src_index, src_target, fallback, covered, field_deg)
+        window_targets, window_starts = np.unique(src_target, return_index=True)
+        return _Plan(g, src_index, src_target, window_targets, window_starts, fallback, covered, field_deg)
 
     # -- adaptation -----------------------------------------------------------
     def reset_memory(self) -> None:
@@ -203,11 +206,12 @@ class ScanAdapter:
         np.clip(values, 0.0, max_range, out=values)
 
         n_target = self.laser.num_beams
+        # Min-pooling; unknown readings are +inf here (every real +inf already became max_range),
+        # so a window whose readings are all unknown stays +inf = unknown.
+        values[~known] = np.inf
         out = np.full(n_target, np.inf)
-        sel = plan.src_index[known[plan.src_index]]
-        if sel.size:
-            tgt = plan.src_target[known[plan.src_index]]
-            np.minimum.at(out, tgt, values[sel])
+        if plan.src_index.size:
+            out[plan.window_targets] = np.minimum.reduceat(values[plan.src_index], plan.window_starts)
         fb = plan.fallback
         use_fb = (fb >= 0) & np.isinf(out)
         if use_fb.any():
