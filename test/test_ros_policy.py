@@ -88,6 +88,9 @@ class Robot:
         if self.scanning:
             self.scan_pub.publish(self.make_scan(self.t))
 
+    def last(self) -> tuple[float, float] | None:
+        return command(self.cmds[-1]) if self.cmds else None
+
     def commands_for(self, seconds: float) -> list[tuple[float, float]]:
         n = len(self.cmds)
         self.lis.spin_for(seconds)
@@ -129,7 +132,7 @@ def test_360_beam_scans_with_inf_and_nan_give_valid_commands(
     lis, robot, proc = setup
     robot.goal_pub.publish(m.make_goal(*GOAL, m.to_stamp(robot.t), "odom"))
     assert proc.wait_log("new goal (2.00, 1.00)", 10.0), proc.log()
-    assert lis.spin_until(lambda: command(robot.cmds[-1]) != (0.0, 0.0), 10.0), proc.log()
+    assert lis.spin_until(lambda: robot.last() not in (None, (0.0, 0.0)), 10.0), proc.log()
     cmds = robot.commands_for(1.5)
     assert len(cmds) >= 10
     assert all(is_valid(c) for c in cmds), cmds
@@ -164,7 +167,7 @@ def test_stale_scan_gives_zero_within_scan_timeout(setup: tuple[Listener, Robot,
 
     def zero_seen() -> bool:
         nonlocal zero_at
-        if robot.cmds and command(robot.cmds[-1]) == (0.0, 0.0):
+        if robot.cmds and robot.last() == (0.0, 0.0):
             zero_at = lis.node.get_clock().now().nanoseconds * 1e-9
             return True
         return False
@@ -175,7 +178,7 @@ def test_stale_scan_gives_zero_within_scan_timeout(setup: tuple[Listener, Robot,
     assert all(c == (0.0, 0.0) for c in robot.commands_for(0.4))
     assert proc.wait_log("zero command: no scan for more than 0.3 s", 5.0)
     robot.scanning = True
-    assert lis.spin_until(lambda: command(robot.cmds[-1]) != (0.0, 0.0), 5.0)
+    assert lis.spin_until(lambda: robot.last() not in (None, (0.0, 0.0)), 5.0)
 
 
 @pytest.mark.parametrize(
@@ -192,22 +195,22 @@ def test_malformed_scan_gives_zero_and_a_warning(
 ) -> None:
     lis, robot, proc = setup
     robot.make_scan = make
-    assert lis.spin_until(lambda: command(robot.cmds[-1]) == (0.0, 0.0), 5.0)
+    assert lis.spin_until(lambda: robot.last() == (0.0, 0.0), 5.0)
     assert all(c == (0.0, 0.0) for c in robot.commands_for(0.3))
     assert proc.wait_log(log, 5.0), proc.log()
     assert proc.alive()
     robot.make_scan = lambda t: scan_msg(360, 360.0, t)
-    assert lis.spin_until(lambda: command(robot.cmds[-1]) != (0.0, 0.0), 5.0)
+    assert lis.spin_until(lambda: robot.last() not in (None, (0.0, 0.0)), 5.0)
 
 
 def test_nan_odometry_gives_zero_and_a_warning(setup: tuple[Listener, Robot, NodeProcess]) -> None:
     lis, robot, proc = setup
     robot.odom_ok = False
-    assert lis.spin_until(lambda: command(robot.cmds[-1]) == (0.0, 0.0), 5.0)
+    assert lis.spin_until(lambda: robot.last() == (0.0, 0.0), 5.0)
     assert all(c == (0.0, 0.0) for c in robot.commands_for(0.3))
     assert proc.wait_log("zero command: bad odometry: odometry pose has non-finite values", 5.0)
     robot.odom_ok = True
-    assert lis.spin_until(lambda: command(robot.cmds[-1]) != (0.0, 0.0), 5.0)
+    assert lis.spin_until(lambda: robot.last() not in (None, (0.0, 0.0)), 5.0)
 
 
 def test_goal_in_another_frame_is_rejected(setup: tuple[Listener, Robot, NodeProcess]) -> None:
@@ -221,7 +224,7 @@ def test_goal_in_another_frame_is_rejected(setup: tuple[Listener, Robot, NodePro
 def test_reaching_the_goal_stops_and_says_so(setup: tuple[Listener, Robot, NodeProcess]) -> None:
     lis, robot, proc = setup
     robot.pose = np.array([GOAL[0] - 0.05, GOAL[1], 0.0])
-    assert lis.spin_until(lambda: command(robot.cmds[-1]) == (0.0, 0.0), 5.0)
+    assert lis.spin_until(lambda: robot.last() == (0.0, 0.0), 5.0)
     assert all(c == (0.0, 0.0) for c in robot.commands_for(0.3))
     assert proc.wait_log("goal reached", 5.0)
 
