@@ -284,3 +284,28 @@ def test_stamped_commands(tmp_path: Path, model: Path) -> None:
         assert proc.stop() == 0
     finally:
         lis.close()
+
+
+def test_lstm_state_resets_on_each_new_goal_only(model: Path) -> None:
+    """In-process: the node's goal callback resets the policy for a new goal, not for a repeat."""
+    import rclpy
+    from rclpy.parameter import Parameter
+
+    from curinav_ros.ros.policy_node import PolicyNode
+
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=55)
+    try:
+        node = PolicyNode(context=context, parameter_overrides=[Parameter("model", value=str(model))])
+        resets = []
+        original = node.policy.reset
+        node.policy.reset = lambda: (resets.append(1), original())[1]
+        node._on_goal(m.make_goal(1.0, 2.0, m.to_stamp(1.0), "odom"))
+        node._on_goal(m.make_goal(1.0, 2.0, m.to_stamp(2.0), "odom"))  # the same goal again
+        assert len(resets) == 1
+        node._on_goal(m.make_goal(3.0, 2.0, m.to_stamp(3.0), "odom"))
+        node._on_goal(m.make_goal(1.0, 2.0, m.to_stamp(4.0), "map"))  # rejected: no reset
+        assert len(resets) == 2 and node.goal == (3.0, 2.0)
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)
