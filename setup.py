@@ -70,6 +70,8 @@ def data_files() -> list[tuple[str, list[str]]]:
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),
         (f"share/{PACKAGE}/maps", sorted(glob("maps/*.yaml") + glob("maps/*.pgm"))),
+        # the fixed evaluation sets (curinav episodes generate)
+        (f"share/{PACKAGE}/maps/episodes", sorted(glob("maps/episodes/*.json"))),
     ]
     for sub in sorted({p.rsplit("/", 1)[0] for p in glob("config/**/*.yaml", recursive=True)}):
         files.append((f"share/{PACKAGE}/{sub}", sorted(glob(f"{sub}/*.yaml"))))

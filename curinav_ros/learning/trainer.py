@@ -33,7 +33,7 @@ from curinav_ros.learning.config import TrainConfig
 from curinav_ros.learning.evaluation import VALIDATION_SEED, evaluate, generate_episodes
 from curinav_ros.learning.networks import ICM, ActorCritic, IcmSpec, NetworkSpec
 from curinav_ros.learning.shared_optim import SharedAdam
-from curinav_ros.learning.worker import SharedTraining, worker_process
+from curinav_ros.learning.worker import STATS, SharedTraining, worker_process
 
 PROGRESS_FIELDS = [
     "env_steps",
@@ -44,6 +44,9 @@ PROGRESS_FIELDS = [
     "success_ratio",
     "policy_entropy",
     "mean_intrinsic_reward",
+    # outcomes of the training episodes (stochastic policy) since the last row
+    "train_success_ratio",
+    "train_collision_ratio",
 ]
 CHECKPOINT = "checkpoint.pt"
 BEST = "best.pt"
@@ -74,7 +77,7 @@ def build_shared(config: TrainConfig) -> SharedTraining:
         env_steps=ctx.Value("q", 0),
         updates=ctx.Value("q", 0),
         episodes=ctx.Value("q", 0),
-        stats=ctx.Array("d", 4),
+        stats=ctx.Array("d", len(STATS)),
         stop=ctx.Event(),
     )
 
@@ -235,9 +238,12 @@ class Trainer:
     ) -> bool:
         """Record one evaluation; True when the run should stop early."""
         with self.shared.stats.get_lock():
-            ent_sum, ent_n, ri_sum, ri_n = list(self.shared.stats)
-            for i in range(4):
+            st = dict(zip(STATS, self.shared.stats, strict=True))
+            for i in range(len(STATS)):
                 self.shared.stats[i] = 0.0
+        ent_sum, ent_n = st["entropy_sum"], st["entropy_steps"]
+        ri_sum, ri_n = st["intrinsic_sum"], st["intrinsic_steps"]
+        ended = st["episodes_ended"]
         row = {
             "env_steps": env_steps,
             "updates": updates,
@@ -247,6 +253,8 @@ class Trainer:
             "success_ratio": summary["success_pct"] / 100.0,
             "policy_entropy": ent_sum / ent_n if ent_n else math.nan,
             "mean_intrinsic_reward": ri_sum / ri_n if ri_n else math.nan,
+            "train_success_ratio": st["episodes_reached"] / ended if ended else math.nan,
+            "train_collision_ratio": st["episodes_collided"] / ended if ended else math.nan,
         }
         self._append_progress(row)
         success = row["success_ratio"]
@@ -261,7 +269,8 @@ class Trainer:
                 f"[{env_steps / 1e6:7.2f}M steps | {updates:8,d} upd | {row['wall_seconds']:6.0f} s | "
                 f"{rate:6.0f} st/s] success {100 * success:5.1f}% (best {100 * self.best_success:5.1f}%) "
                 f"reward {row['avg_reward']:7.3f} steps {row['avg_steps']:6.1f} "
-                f"entropy {row['policy_entropy']:.3f} r_i {row['mean_intrinsic_reward']:.4f}",
+                f"entropy {row['policy_entropy']:.3f} r_i {row['mean_intrinsic_reward']:.4f} "
+                f"train success {100 * row['train_success_ratio']:5.1f}%",
                 flush=True,
             )
         return success >= self.config.run.stop_at_success

@@ -22,6 +22,17 @@ from curinav_ros.learning.config import TrainConfig
 from curinav_ros.learning.losses import a3c_loss, icm_loss, intrinsic_reward, n_step_returns
 from curinav_ros.learning.networks import ICM, ActorCritic, LstmState
 
+STATS = (
+    "entropy_sum",
+    "entropy_steps",
+    "intrinsic_sum",
+    "intrinsic_steps",
+    "episodes_ended",  # training episodes (stochastic policy)
+    "episodes_reached",
+    "episodes_collided",
+)
+_S = {name: i for i, name in enumerate(STATS)}
+
 
 @dataclass
 class SharedTraining:
@@ -34,9 +45,8 @@ class SharedTraining:
     env_steps: object  # mp.Value('q')
     updates: object  # mp.Value('q')
     episodes: object  # mp.Value('q')
-    # Running sums since the coordinator last read them:
-    # [entropy sum, entropy count, intrinsic sum, intrinsic count]
-    stats: object  # mp.Array('d', 4)
+    # Running sums since the coordinator last read them, indexed by STATS.
+    stats: object  # mp.Array('d', len(STATS))
     stop: object  # mp.Event
 
 
@@ -106,6 +116,10 @@ class Worker:
                 self.obs = torch.from_numpy(self.sim.reset_done())
                 with self.shared.episodes.get_lock():
                     self.shared.episodes.value += int(done.sum())
+                with self.shared.stats.get_lock():
+                    self.shared.stats[_S["episodes_ended"]] += int(done.sum())
+                    self.shared.stats[_S["episodes_reached"]] += int(r.info["reached"].sum())
+                    self.shared.stats[_S["episodes_collided"]] += int(r.info["collided"].sum())
             else:
                 self.obs = step_obs
             self.starts = torch.from_numpy(done).float()
@@ -153,11 +167,11 @@ class Worker:
         with sh.updates.get_lock():
             sh.updates.value += 1
         with sh.stats.get_lock():
-            sh.stats[0] += float(loss.entropy.detach()) * b
-            sh.stats[1] += t * b
+            sh.stats[_S["entropy_sum"]] += float(loss.entropy.detach()) * b
+            sh.stats[_S["entropy_steps"]] += t * b
             if self.icm is not None:
-                sh.stats[2] += float(r_i.sum())
-                sh.stats[3] += t * b
+                sh.stats[_S["intrinsic_sum"]] += float(r_i.sum())
+                sh.stats[_S["intrinsic_steps"]] += t * b
 
     @staticmethod
     def _apply(
