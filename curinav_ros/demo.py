@@ -42,45 +42,104 @@ class Recording:
         return np.array([*pts, tuple(record["end"][:2])])
 
 
-def record(
-    domain_id: int, episodes: int, timeout: float, on_episode: Any = None, alive: Any = None
-) -> Recording:
-    """Record ``episode`` and ``odom`` until ``episodes`` outcomes, ``timeout`` s or not ``alive()``."""
-    from nav_msgs.msg import Odometry
-    from rclpy.qos import QoSProfile, ReliabilityPolicy
-    from std_msgs.msg import String
+class Recorder:
+    """A node in this process recording ``episode`` outcomes and ``odom`` poses."""
 
-    from curinav_ros.ros import messages as m
-    from curinav_ros.ros import qos
-    from curinav_ros.ros.harness import Listener
+    def __init__(self, domain_id: int, episodes: int, on_episode: Any = None) -> None:
+        from nav_msgs.msg import Odometry
+        from rclpy.qos import QoSProfile, ReliabilityPolicy
+        from std_msgs.msg import String
 
-    rec = Recording()
-    lis = Listener("demo_monitor", domain_id)
+        from curinav_ros.ros import messages as m
+        from curinav_ros.ros import qos
+        from curinav_ros.ros.harness import Listener
 
-    def on_odom(msg: Odometry) -> None:
-        p = msg.pose.pose.position
-        rec.poses.append((m.from_stamp(msg.header.stamp), p.x, p.y))
+        self.rec = Recording()
+        self.episodes = episodes
+        self.listener = Listener("demo_monitor", domain_id)
 
-    def on_record(msg: String) -> None:
-        if len(rec.episodes) >= episodes:
-            return
-        rec.episodes.append(m.parse_episode(msg))
-        if on_episode is not None:
-            on_episode(rec.episodes[-1])
+        def on_odom(msg: Odometry) -> None:
+            p = msg.pose.pose.position
+            self.rec.poses.append((m.from_stamp(msg.header.stamp), p.x, p.y))
 
-    try:
+        def on_record(msg: String) -> None:
+            if len(self.rec.episodes) < episodes:
+                self.rec.episodes.append(m.parse_episode(msg))
+                if on_episode is not None:
+                    on_episode(self.rec.episodes[-1])
+
         # Deep reliable history: in lockstep the simulator publishes hundreds of poses a second.
         deep = QoSProfile(depth=2000, reliability=ReliabilityPolicy.RELIABLE)
-        lis.node.create_subscription(Odometry, "odom", on_odom, deep)
-        lis.node.create_subscription(String, "episode", on_record, qos.EPISODE)
+        node = self.listener.node
+        self.subs = [
+            node.create_subscription(Odometry, "odom", on_odom, deep),
+            node.create_subscription(String, "episode", on_record, qos.EPISODE),
+        ]
+
+    def wait_for_simulator(self, timeout: float, alive: Any = None) -> bool:
+        """Until sim_node's publishers are matched: start the policy only then, so no episode is missed."""
         deadline = time.monotonic() + timeout
-        while len(rec.episodes) < episodes and time.monotonic() < deadline:
+        while time.monotonic() < deadline and (alive is None or alive()):
+            if all(sub.get_publisher_count() > 0 for sub in self.subs):
+                return True
+            self.listener.executor.spin_once(timeout_sec=0.05)
+        return False
+
+    def run(self, timeout: float, alive: Any = None) -> Recording:
+        """Until ``episodes`` outcomes, ``timeout`` s or not ``alive()``."""
+        deadline = time.monotonic() + timeout
+        while len(self.rec.episodes) < self.episodes and time.monotonic() < deadline:
             if alive is not None and not alive():
                 break
-            lis.executor.spin_once(timeout_sec=0.05)
-    finally:
-        lis.close()
-    return rec
+            self.listener.executor.spin_once(timeout_sec=0.05)
+        return self.rec
+
+    def close(self) -> None:
+        self.listener.close()
+
+
+def in_process_outcomes(
+    model: str, map_name: str, seed: int, episodes: int, max_steps: int
+) -> list[tuple[str, int]]:
+    """(outcome, steps) of the episodes sim_node would run with ``seed``, rolled out without ROS.
+
+    Same NavSim episode sequence, same scan path (float32 LaserScan, max range as +inf, the
+    ScanAdapter, make_observation) and the same greedy policy: the ROS loop must match it exactly.
+    """
+    import torch
+
+    from curinav_ros.core.observation import make_observation
+    from curinav_ros.core.scan_adapter import ScanAdapter
+    from curinav_ros.core.sim import NavSim
+    from curinav_ros.learning.policy import Policy
+
+    torch.set_num_threads(1)  # as in policy_node
+    policy = Policy.load(model or None)
+    laser = policy.sim_config.laser
+    sim = NavSim(map_name, 1, policy.sim_config, max_steps=max_steps)
+    sim.reset(seed=seed)
+    adapter = ScanAdapter(laser)
+    angle_max = laser.angle_min + (laser.num_beams - 1) * laser.angle_increment
+    out = []
+    for _ in range(episodes):
+        policy.reset()
+        while True:
+            ranges = sim.ranges[0].astype(np.float32)
+            ranges = np.where(ranges >= np.float32(laser.max_range), np.inf, ranges)
+            scan = adapter.adapt(
+                ranges, laser.angle_min, angle_max, laser.angle_increment, 0.0, laser.max_range
+            )
+            obs = make_observation(scan.ranges, sim.pose[0], sim.goal[0], laser.max_range)
+            res = sim.step(policy.act(obs))
+            if res.terminated[0] or res.truncated[0]:
+                if res.info["reached"][0]:
+                    outcome = "goal"
+                else:
+                    outcome = "collision" if res.info["collided"][0] else "timeout"
+                out.append((outcome, int(sim.steps[0])))
+                break
+        sim.reset_done()
+    return out
 
 
 def print_episode(record: dict[str, Any]) -> None:
@@ -157,25 +216,23 @@ def run_demo(args: argparse.Namespace) -> int:
         f"over localhost DDS, domain {args.domain_id}; logs in {logs}",
         flush=True,
     )
+    recorder = Recorder(args.domain_id, args.episodes, on_episode=print_episode)
     sim = NodeProcess("sim_node", sim_params, args.domain_id, logs / "sim_node.log")
-    policy = NodeProcess("policy_node", policy_params, args.domain_id, logs / "policy_node.log")
+    policy = None
     try:
-        rec = record(
-            args.domain_id,
-            args.episodes,
-            args.timeout,
-            on_episode=print_episode,
-            alive=lambda: sim.alive() and policy.alive(),
-        )
+        recorder.wait_for_simulator(60.0, alive=sim.alive)
+        policy = NodeProcess("policy_node", policy_params, args.domain_id, logs / "policy_node.log")
+        rec = recorder.run(args.timeout, alive=lambda: sim.alive() and policy.alive())
     finally:
-        codes = (policy.stop(), sim.stop())
+        codes = (policy.stop() if policy else 0, sim.stop())
+        recorder.close()
     ok = len(rec.episodes) == args.episodes
     print(summary(rec), flush=True)
     if rec.episodes:
         plot(rec, args.map, Path(args.out))
         print(f"trajectories: {args.out}", flush=True)
     if not ok:
-        for proc in (sim, policy):
+        for proc in (p for p in (sim, policy) if p is not None):
             tail = "\n".join(proc.log().splitlines()[-8:])
             print(f"--- {proc.node} (exit {proc.proc.returncode}), {proc.log_path}:\n{tail}", file=sys.stderr)
         print(
@@ -226,7 +283,11 @@ def main(argv: list[str] | None = None) -> int:
         print("curinav demo: error: --episodes must be >= 1", file=sys.stderr)
         return 2
     if args.monitor_only:
-        rec = record(args.domain_id, args.episodes, args.timeout, on_episode=print_episode)
+        recorder = Recorder(args.domain_id, args.episodes, on_episode=print_episode)
+        try:
+            rec = recorder.run(args.timeout)
+        finally:
+            recorder.close()
         print(summary(rec), flush=True)
         if rec.episodes:
             plot(rec, args.map, Path(args.out))

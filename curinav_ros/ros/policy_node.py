@@ -10,7 +10,9 @@ the scan or odometry is older than ``scan_timeout``, or an input is malformed.
 
 ``trigger``: ``timer`` (default; a real robot) acts at ``rate_hz`` on the
 latest scan; ``scan`` acts once per new scan as soon as the odometry with the
-same (or a newer) stamp is in, which is what the lockstep simulator needs.
+same (or a newer) stamp is in, which is what the lockstep simulator needs
+(there, until the first goal arrives, scans are not answered at all: each
+command would be a simulator step).
 """
 
 from __future__ import annotations
@@ -163,6 +165,8 @@ class PolicyNode(Node):
         self.goal_reached = False
         self.policy.reset()
         self.get_logger().info(f"new goal ({x:.2f}, {y:.2f}) in {frame}")
+        if self.p["trigger"] == "scan" and self._scan_pending():
+            self.step()  # the scan that was waiting for a goal
 
     def _on_odom(self, msg: Odometry) -> None:
         self.odom_rx = self._now()
@@ -184,7 +188,12 @@ class PolicyNode(Node):
             self.step()
 
     def _scan_pending(self) -> bool:
-        if self.scan is None:
+        """trigger=scan: a scan not acted on yet, its odometry in, and a goal.
+
+        Without a goal the scan is not answered: in lockstep every command is a step, so a
+        zero Twist would run the episode down while the (transient-local) goal is on its way.
+        """
+        if self.scan is None or self.goal is None:
             return False
         stamp = m.from_stamp(self.scan.header.stamp)
         return stamp > self.last_acted_stamp and self.odom_stamp >= stamp
