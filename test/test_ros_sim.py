@@ -139,7 +139,10 @@ def test_lockstep_steps_once_per_command_and_publishes_clock(
         delta = math.remainder(yaw(after) - yaw(start), 2 * math.pi)
         assert delta == pytest.approx(-k * CFG.robot.turn_step, abs=1e-9)  # right turn = negative yaw
         np.testing.assert_allclose(xy(after), xy(start), atol=1e-12)
-    assert clocks and m.from_stamp(clocks[-1].clock) >= t0 + 3 / RATE - 1e-6
+    # /clock is another topic: its message of step 3 may arrive just after that step's odometry.
+    assert listener.spin_until(
+        lambda: clocks and m.from_stamp(clocks[-1].clock) >= t0 + 3 / RATE - 1e-6, 10.0
+    )
     # Two more turns reach the step cap (5): a timeout outcome, then a new episode.
     pub.publish(turn)
     listener.spin_until(lambda: state_after(4) is not None, 10.0)
