@@ -92,6 +92,8 @@ class Recorder:
             if alive is not None and not alive():
                 break
             self.listener.executor.spin_once(timeout_sec=0.05)
+        # Odometry is another topic: the last episode's poses may still be on their way.
+        self.listener.spin_for(0.3)
         return self.rec
 
     def close(self) -> None:
