@@ -46,8 +46,8 @@ def test_bundled_policy_reaches_goals_on_map1_through_ros(tmp_path: Path) -> Non
     through_ros = [(e["outcome"], e["steps"]) for e in rec.episodes]
     # Exactly what the policy does on the same episodes without ROS: no lost, stale or doubled step.
     assert through_ros == in_process_outcomes(str(model), "map1", SEED, EPISODES, max_steps), logs
-    outcomes = [o for o, _ in through_ros]
-    assert outcomes.count("goal") >= EPISODES // 2, outcomes
     # The recorded odometry has every step of every episode.
     for e in rec.episodes:
         assert len(rec.trajectory(e)) == e["steps"] + 1
+    outcomes = [o for o, _ in through_ros]
+    assert outcomes.count("goal") >= EPISODES // 2, outcomes
