@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import os
 import tempfile
-import zipfile
 from pathlib import Path
 from typing import Any
 
@@ -83,13 +82,10 @@ def load_checkpoint(path: str | Path) -> dict[str, Any]:
     try:
         data = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as exc:  # noqa: BLE001 - any unpickler failure means an unusable file
-        # torch's own message may advise weights_only=False: never for an untrusted file.
-        kind = (
-            "truncated or corrupt"
-            if isinstance(exc, (EOFError, RuntimeError, zipfile.BadZipFile))
-            else type(exc).__name__
-        )
-        raise CheckpointError(f"{path}: not a readable checkpoint ({kind})") from None
+        # Not torch's message: it may advise weights_only=False, never right for an untrusted file.
+        raise CheckpointError(
+            f"{path}: not a readable checkpoint (truncated or corrupt: {type(exc).__name__})"
+        ) from None
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise CheckpointError(f"{path}: not a curinav checkpoint (no '{FORMAT}' format marker)")
     if data.get("version") != VERSION:

@@ -36,6 +36,7 @@ class IcmConfig:
 @dataclass(frozen=True)
 class NetworkConfig:
     use_lstm: bool = True
+    laser_gain: float = 1.0  # see networks.NetworkSpec.laser_gain
 
 
 @dataclass(frozen=True)

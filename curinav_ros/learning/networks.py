@@ -24,6 +24,10 @@ class NetworkSpec:
 
     num_beams: int = 72
     use_lstm: bool = True
+    # Fixed factor on the laser input (observation: range / max range). With
+    # Adam's per-parameter step of ~lr, inputs of a few hundredths (walls near
+    # the robot) take many updates to matter; 1.0 = the observation as is.
+    laser_gain: float = 1.0
     conv_channels: int = 8
     conv1_kernel: int = 5
     conv2_kernel: int = 3
@@ -40,6 +44,7 @@ class NetworkSpec:
 @dataclass(frozen=True)
 class IcmSpec:
     num_beams: int = 72
+    laser_gain: float = 1.0  # as NetworkSpec.laser_gain
     encoder: tuple[int, int, int] = (128, 64, 16)
     inverse_hidden: int = 32
     forward_hidden: tuple[int, int] = (64, 32)
@@ -83,7 +88,8 @@ class ActorCritic(nn.Module):
         """Per-step features before the LSTM, for any leading batch shape (..., obs)."""
         lead = obs.shape[:-1]
         obs = obs.reshape(-1, obs.shape[-1])
-        laser, goal = obs[:, : self.spec.num_beams], obs[:, self.spec.num_beams :]
+        laser = obs[:, : self.spec.num_beams] * self.spec.laser_gain
+        goal = obs[:, self.spec.num_beams :]
         x = F.elu(self.conv1(laser.unsqueeze(1)))
         x = F.elu(self.conv2(x))
         x = F.elu(self.fc1(x.flatten(1)))
@@ -153,8 +159,8 @@ class ICM(nn.Module):
     ) -> tuple[torch.Tensor, torch.Tensor]:
         """Batch (N, beams), (N, beams), (N,) -> inverse logits (N, A), per-transition
         forward error 0.5 * mean_d (phi_hat - phi_t1)^2, shape (N,)."""
-        phi = self.encoder(laser)
-        phi_next = self.encoder(next_laser)
+        phi = self.encoder(laser * self.spec.laser_gain)
+        phi_next = self.encoder(next_laser * self.spec.laser_gain)
         inverse_logits = self.inverse(torch.cat([phi, phi_next], dim=1))
         onehot = F.one_hot(actions, self.spec.num_actions).to(phi.dtype)
         phi_hat = self.forward_model(torch.cat([phi, onehot], dim=1))

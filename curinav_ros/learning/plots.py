@@ -159,13 +159,12 @@ def plot_episodes(
     """Greedy evaluation trajectories of ``checkpoint`` on the first ``episodes``
     of ``map_name``'s fixed test set, coloured by outcome; returns (path, counts)."""
     from curinav_ros.core.maps import load_map
-    from curinav_ros.learning.checkpoint import build_models
+    from curinav_ros.learning.checkpoint import build_models, load_checkpoint
     from curinav_ros.learning.evaluation import evaluate, test_episodes
-    from curinav_ros.learning.report import open_checkpoint
 
     if episodes < 1:
         raise ValueError(f"--episodes must be >= 1, got {episodes}")
-    data = open_checkpoint(checkpoint)
+    data = load_checkpoint(checkpoint)
     model, _ = build_models(data)
     model.eval()
     sim = data["train_config_obj"].sim

@@ -12,7 +12,6 @@ from pathlib import Path
 from typing import Any
 
 from curinav_ros.learning.checkpoint import (
-    CheckpointError,
     atomic_write_bytes,
     build_models,
     load_checkpoint,
@@ -115,27 +114,13 @@ def _json_number(v: Any) -> Any:
     return v
 
 
-def open_checkpoint(path: str | Path) -> dict[str, Any]:
-    """``load_checkpoint``, with any failure of the unpickler on a garbage file
-    (torch.load raises e.g. KeyError on some non-checkpoint bytes) turned into a
-    one-line CheckpointError too."""
-    try:
-        return load_checkpoint(path)
-    except CheckpointError:
-        raise
-    except Exception as exc:  # noqa: BLE001 - untrusted input: any failure means "unreadable"
-        raise CheckpointError(
-            f"{path}: not a readable checkpoint (truncated or corrupt: {type(exc).__name__}: {exc})"
-        ) from None
-
-
 def evaluate_checkpoint(
     checkpoint: str | Path, maps: list[str], episodes: int = 300, record_paths: bool = False
 ) -> EvalReport:
     """Greedy evaluation of ``checkpoint`` on the fixed test set of each map."""
     if episodes < 1:
         raise ValueError(f"--episodes must be >= 1, got {episodes}")
-    data = open_checkpoint(checkpoint)  # CheckpointError (a ValueError) names the file and the reason
+    data = load_checkpoint(checkpoint)  # CheckpointError (a ValueError) names the file and the reason
     model, _ = build_models(data)
     model.eval()
     config = data["train_config_obj"]

@@ -60,13 +60,14 @@ def build_shared(config: TrainConfig) -> SharedTraining:
     ctx = mp.get_context("spawn")
     torch.manual_seed(config.run.seed)  # reproducible initial weights
     beams = config.sim.laser.num_beams
-    actor_critic = ActorCritic(NetworkSpec(num_beams=beams, use_lstm=config.network.use_lstm))
+    net = config.network
+    actor_critic = ActorCritic(NetworkSpec(num_beams=beams, use_lstm=net.use_lstm, laser_gain=net.laser_gain))
     actor_critic.share_memory()
     a3c = config.a3c
     optim_ac = SharedAdam(actor_critic.parameters(), lr=a3c.lr, betas=a3c.betas, eps=a3c.eps)
     icm = optim_icm = None
     if config.icm.enabled:
-        icm = ICM(IcmSpec(num_beams=beams))
+        icm = ICM(IcmSpec(num_beams=beams, laser_gain=net.laser_gain))
         icm.share_memory()
         optim_icm = SharedAdam(icm.parameters(), lr=config.icm.lr, betas=a3c.betas, eps=a3c.eps)
     return SharedTraining(
