@@ -112,7 +112,7 @@ def test_resume_continues_counters_and_optimizer(trained, tmp_path):
     assert second["optim_actor_critic"]["state"][0]["step"].item() > step_before
 
 
-def _start_cli(box: Path, out: Path, steps: int) -> subprocess.Popen:
+def _start_cli(box: Path, out: Path, steps: int, ignore_sigint: bool = False) -> subprocess.Popen:
     cfg_path = out.parent / f"{out.name}.yaml"
     cfg_path.write_text(
         "variant: cli_test\n"
@@ -129,7 +129,11 @@ def _start_cli(box: Path, out: Path, steps: int) -> subprocess.Popen:
         "--out",
         str(out),
     ]
-    return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    # ignore_sigint: as a shell starts `nohup curinav train ... &`, SIGINT ignored
+    preexec = (lambda: signal.signal(signal.SIGINT, signal.SIG_IGN)) if ignore_sigint else None
+    return subprocess.Popen(
+        cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, preexec_fn=preexec
+    )
 
 
 def _wait_for(path: Path, proc: subprocess.Popen, timeout: float = 120.0) -> None:
@@ -140,11 +144,14 @@ def _wait_for(path: Path, proc: subprocess.Popen, timeout: float = 120.0) -> Non
         time.sleep(0.5)
 
 
-def test_ctrl_c_saves_and_exits_cleanly(box, tmp_path):
+@pytest.mark.parametrize(
+    "sig, ignored", [(signal.SIGINT, False), (signal.SIGINT, True), (signal.SIGTERM, False)]
+)
+def test_ctrl_c_or_kill_saves_and_exits_cleanly(box, tmp_path, sig, ignored):
     out = tmp_path / "interrupted"
-    proc = _start_cli(box, out, steps=10**9)
+    proc = _start_cli(box, out, steps=10**9, ignore_sigint=ignored)
     _wait_for(out / "progress.csv", proc)  # running, evaluated at least once
-    proc.send_signal(signal.SIGINT)
+    proc.send_signal(sig)
     output, _ = proc.communicate(timeout=60)
     assert proc.returncode == 130, output
     assert "interrupted" in output and "--resume" in output

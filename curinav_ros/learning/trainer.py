@@ -184,6 +184,9 @@ class Trainer:
         status, message = 0, "budget reached"
         for p in [*procs, evaluator]:
             p.start()
+        # Ctrl-C and `kill` both end the run cleanly (checkpoint, then exit), also
+        # when a shell started it in the background with SIGINT ignored (nohup ... &).
+        previous = {sig: signal.signal(sig, _interrupt) for sig in (signal.SIGINT, signal.SIGTERM)}
         try:
             while True:
                 self.counters["wall_seconds"] = wall0 + time.monotonic() - t0
@@ -215,6 +218,8 @@ class Trainer:
         except KeyboardInterrupt:
             status, message = 130, "interrupted"
         finally:
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
             sh.stop.set()
             for p in [*procs, evaluator]:
                 p.join(timeout=10)
@@ -275,6 +280,10 @@ class Trainer:
                 flush=True,
             )
         return success >= self.config.run.stop_at_success
+
+
+def _interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt
 
 
 def _fmt(v: float) -> str:
