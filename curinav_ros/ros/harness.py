@@ -35,7 +35,8 @@ def param_args(params: dict[str, ParamValue]) -> list[str]:
     out: list[str] = []
     for name, value in params.items():
         text = ("true" if value else "false") if isinstance(value, bool) else str(value)
-        out += ["-p", f"{name}:={text}"]
+        # `name:=` does not parse; an empty string is the YAML `''`
+        out += ["-p", f"{name}:={text or repr('')}"]
     return out
 
 
