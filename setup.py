@@ -45,7 +45,6 @@ INSTALL_REQUIRES = [
     "gymnasium",
     "pyyaml",
     "matplotlib",
-    "tqdm",
 ]
 TEST_REQUIRES = ["pytest", "ruff"]
 
