@@ -52,20 +52,14 @@ def render_map(
     import matplotlib.pyplot as plt
     from matplotlib.patches import Circle
 
+    from curinav_ros.learning.plots import draw_map
+
     config = config or SimConfig()
     grid = load_map(map_name)
     width, height = grid.size_m
     ox, oy = grid.origin
     fig, ax = plt.subplots(figsize=(7.0, 7.0 * height / width + 0.6))
-    ax.imshow(
-        np.where(grid.occupied, 0.15, 1.0),
-        cmap="gray",
-        vmin=0.0,
-        vmax=1.0,
-        origin="lower",
-        extent=(ox, ox + width, oy, oy + height),
-        interpolation="nearest",
-    )
+    draw_map(ax, grid)
     if pairs:
         sampler = EpisodeSampler(grid, config.robot, config.task)
         rng = np.random.default_rng(seed)

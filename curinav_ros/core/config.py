@@ -18,6 +18,16 @@ class ConfigError(ValueError):
     """A configuration file or value is wrong; the message names which."""
 
 
+def read_yaml(path: Path, error: type[ValueError] = ConfigError) -> Any:
+    """The parsed YAML file, or ``error`` naming the file and what is wrong."""
+    try:
+        return yaml.safe_load(Path(path).read_text())
+    except OSError as exc:
+        raise error(f"{path}: cannot read: {exc.strerror}") from None
+    except yaml.YAMLError as exc:
+        raise error(f"{path}: not valid YAML: {exc}") from None
+
+
 @dataclass(frozen=True)
 class RobotConfig:
     radius: float = 0.10  # m, disc robot (SPEC: Task)
@@ -86,14 +96,7 @@ class SimConfig:
 
     @classmethod
     def from_yaml(cls, path: str | Path) -> SimConfig:
-        path = Path(path)
-        try:
-            data = yaml.safe_load(path.read_text())
-        except OSError as exc:
-            raise ConfigError(f"{path}: cannot read config: {exc.strerror}") from None
-        except yaml.YAMLError as exc:
-            raise ConfigError(f"{path}: not valid YAML: {exc}") from None
-        return cls.from_dict(data, str(path))
+        return cls.from_dict(read_yaml(path), str(path))
 
 
 def build_dataclass(cls: type, data: Any, where: str) -> Any:

@@ -12,8 +12,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import yaml
 
+from curinav_ros.core.config import read_yaml
 from curinav_ros.resources import bundled_map_names, maps_dir
 
 
@@ -69,12 +69,7 @@ def resolve_map_path(name_or_path: str | Path) -> Path:
 def load_map(name_or_path: str | Path) -> OccupancyMap:
     """Load a map by bundled name or map_server YAML path."""
     yaml_path = resolve_map_path(name_or_path)
-    try:
-        meta = yaml.safe_load(yaml_path.read_text())
-    except OSError as exc:
-        raise MapError(f"{yaml_path}: cannot read: {exc.strerror}") from None
-    except yaml.YAMLError as exc:
-        raise MapError(f"{yaml_path}: not valid YAML: {exc}") from None
+    meta = read_yaml(yaml_path, MapError)
     if not isinstance(meta, dict):
         raise MapError(f"{yaml_path}: expected a map_server YAML mapping, got {type(meta).__name__}")
 

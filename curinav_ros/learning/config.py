@@ -7,9 +7,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
-from curinav_ros.core.config import ConfigError, SimConfig, build_dataclass
+from curinav_ros.core.config import ConfigError, SimConfig, build_dataclass, read_yaml
 
 
 @dataclass(frozen=True)
@@ -71,14 +69,7 @@ class TrainConfig:
 
     @classmethod
     def from_yaml(cls, path: str | Path) -> TrainConfig:
-        path = Path(path)
-        try:
-            data = yaml.safe_load(path.read_text())
-        except OSError as exc:
-            raise ConfigError(f"{path}: cannot read config: {exc.strerror}") from None
-        except yaml.YAMLError as exc:
-            raise ConfigError(f"{path}: not valid YAML: {exc}") from None
-        cfg = cls.from_dict(data, str(path))
+        cfg = cls.from_dict(read_yaml(path), str(path))
         cfg.validate(str(path))
         return cfg
 

@@ -101,6 +101,21 @@ def _pyplot():
     return plt
 
 
+def draw_map(ax, grid) -> None:
+    """The occupancy grid as a grey image in map coordinates (metres)."""
+    width, height = grid.size_m
+    ox, oy = grid.origin
+    ax.imshow(
+        np.where(grid.occupied, 0.15, 1.0),
+        cmap="gray",
+        vmin=0.0,
+        vmax=1.0,
+        origin="lower",
+        extent=(ox, ox + width, oy, oy + height),
+        interpolation="nearest",
+    )
+
+
 def _save(fig, output: str | Path, dpi: int) -> Path:
     output = Path(output)
     fmt = output.suffix.lstrip(".") or "png"
@@ -176,15 +191,7 @@ def plot_episodes(
     width, height = grid.size_m
     ox, oy = grid.origin
     fig, ax = plt.subplots(figsize=(8.6, 6.4 * height / width + 0.8))
-    ax.imshow(
-        np.where(grid.occupied, 0.15, 1.0),
-        cmap="gray",
-        vmin=0.0,
-        vmax=1.0,
-        origin="lower",
-        extent=(ox, ox + width, oy, oy + height),
-        interpolation="nearest",
-    )
+    draw_map(ax, grid)
     counts = {k: 0 for k in OUTCOME_COLOURS}
     for i, (ep, path) in enumerate(zip(eps, result.paths, strict=True)):
         kind = outcome(result, i)
