@@ -46,7 +46,7 @@ INSTALL_REQUIRES = [
     "pyyaml",
     "matplotlib",
 ]
-TEST_REQUIRES = ["pytest", "ruff"]
+TEST_REQUIRES = ["pytest", "ruff", "colcon-common-extensions", "colcon-ros"]  # test_colcon builds for real
 
 ENTRY_POINTS = {
     "curinav": "curinav_ros.cli.main:main",

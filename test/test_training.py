@@ -39,7 +39,7 @@ def small_config(map_path: Path, steps: int, **run) -> TrainConfig:
     return replace(
         cfg,
         a3c=replace(cfg.a3c, lr=1e-3, rollout_steps=20),
-        icm=replace(cfg.icm, lr=1e-3, lambda_i=0.1),  # as config/train/icm_entropy_fast.yaml
+        icm=replace(cfg.icm, lr=1e-3, intrinsic_clip=0.02),  # as config/train/icm_entropy_fast.yaml
         run=replace(
             cfg.run,
             map=str(map_path),
@@ -63,7 +63,7 @@ def box(tmp_path_factory) -> Path:
 def trained(box, tmp_path_factory):
     """One short run shared by the tests below."""
     out = tmp_path_factory.mktemp("run")
-    cfg = small_config(box, steps=40_000)
+    cfg = small_config(box, steps=200_000)
     assert Trainer(cfg, out).run(progress=False) == 0
     return cfg, out
 
@@ -81,7 +81,7 @@ def test_training_improves_evaluated_reward(trained):
 def test_checkpoint_round_trip_gives_identical_actions(trained):
     cfg, out = trained
     data = load_checkpoint(out / "checkpoint.pt")
-    assert data["counters"]["env_steps"] >= 40_000
+    assert data["counters"]["env_steps"] >= 200_000
     assert data["counters"]["updates"] > 0
     a, b = Policy.load(out / "checkpoint.pt"), Policy.load(out / "checkpoint.pt")
     rng = np.random.default_rng(0)
