@@ -45,7 +45,7 @@ def write_episode_set(path: Path, map_name: str, episodes: list[Episode], seed: 
     atomic_write_bytes(path, lambda f: f.write(text))
 
 
-def test_episodes(map_: str, count: int = 300, sim: SimConfig | None = None) -> list[Episode]:
+def fixed_test_set(map_: str, count: int = 300, sim: SimConfig | None = None) -> list[Episode]:
     """The fixed test set of a map: the saved file under maps/episodes/ for a
     bundled map, else generated from EVAL_SEED (identical for every policy)."""
     path = episodes_file(map_)

@@ -175,7 +175,7 @@ def plot_episodes(
     of ``map_name``'s fixed test set, coloured by outcome; returns (path, counts)."""
     from curinav_ros.core.maps import load_map
     from curinav_ros.learning.checkpoint import build_models, load_checkpoint
-    from curinav_ros.learning.evaluation import evaluate, test_episodes
+    from curinav_ros.learning.evaluation import evaluate, fixed_test_set
 
     if episodes < 1:
         raise ValueError(f"--episodes must be >= 1, got {episodes}")
@@ -183,7 +183,7 @@ def plot_episodes(
     model, _ = build_models(data)
     model.eval()
     sim = data["train_config_obj"].sim
-    eps = test_episodes(map_name, episodes, sim)
+    eps = fixed_test_set(map_name, episodes, sim)
     result = evaluate(model, map_name, eps, sim, record_paths=True)
 
     plt = _pyplot()

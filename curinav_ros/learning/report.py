@@ -16,7 +16,7 @@ from curinav_ros.learning.checkpoint import (
     build_models,
     load_checkpoint,
 )
-from curinav_ros.learning.evaluation import EVAL_SEED, EvalResult, evaluate, test_episodes
+from curinav_ros.learning.evaluation import EVAL_SEED, EvalResult, evaluate, fixed_test_set
 
 # Columns of the CSV (and keys of each JSON row), in order.
 CSV_FIELDS = [
@@ -135,7 +135,7 @@ def evaluate_checkpoint(
         max_steps=sim.task.max_steps_eval,
     )
     for name in maps:
-        result = evaluate(model, name, test_episodes(name, episodes, sim), sim, record_paths=record_paths)
+        result = evaluate(model, name, fixed_test_set(name, episodes, sim), sim, record_paths=record_paths)
         report.rows.append({"map": name, **result.summary()})
         report.results.append(result)
     return report
