@@ -1,11 +1,7 @@
-"""End-to-end trainer runs on a small open map: learning, checkpoints, resume,
-Ctrl-C and a dead worker. Small budgets; no timing assertions."""
+"""End-to-end trainer runs on a small open map: learning, checkpoints, resume.
+Small budgets; no timing assertions. Stopping a run (signals, dead children):
+test_shutdown.py."""
 
-import os
-import signal
-import subprocess
-import sys
-import time
 from dataclasses import replace
 from pathlib import Path
 
@@ -102,7 +98,7 @@ def test_resume_continues_counters_and_optimizer(trained, tmp_path):
     first = load_checkpoint(run / "checkpoint.pt")
     step_before = first["optim_actor_critic"]["state"][0]["step"].item()
     t = Trainer(cfg, run, resume=True, total_env_steps=first["counters"]["env_steps"] + 5_000)
-    assert t.shared.updates.value == first["counters"]["updates"]
+    assert t.shared.total("updates") == first["counters"]["updates"]
     assert t.shared.optim_ac.state[next(t.shared.actor_critic.parameters())]["step"].item() == step_before
     assert t.run(progress=False) == 0
     second = load_checkpoint(run / "checkpoint.pt")
@@ -110,74 +106,6 @@ def test_resume_continues_counters_and_optimizer(trained, tmp_path):
     assert second["counters"]["updates"] > first["counters"]["updates"]
     assert second["counters"]["starts"] == first["counters"]["starts"] + 1
     assert second["optim_actor_critic"]["state"][0]["step"].item() > step_before
-
-
-def _start_cli(box: Path, out: Path, steps: int, ignore_sigint: bool = False) -> subprocess.Popen:
-    cfg_path = out.parent / f"{out.name}.yaml"
-    cfg_path.write_text(
-        "variant: cli_test\n"
-        f"run: {{map: '{box}', workers: 2, robots_per_worker: 2, total_env_steps: {steps},"
-        " eval_interval_s: 2.0, eval_episodes: 5}\n"
-    )
-    cmd = [
-        sys.executable,
-        "-m",
-        "curinav_ros.cli.main",
-        "train",
-        "--config",
-        str(cfg_path),
-        "--out",
-        str(out),
-    ]
-    # ignore_sigint: as a shell starts `nohup curinav train ... &`, SIGINT ignored
-    preexec = (lambda: signal.signal(signal.SIGINT, signal.SIG_IGN)) if ignore_sigint else None
-    return subprocess.Popen(
-        cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, preexec_fn=preexec
-    )
-
-
-def _wait_for(path: Path, proc: subprocess.Popen, timeout: float = 120.0) -> None:
-    end = time.monotonic() + timeout
-    while not path.exists():
-        assert proc.poll() is None, proc.communicate()[0]
-        assert time.monotonic() < end, f"{path} never appeared"
-        time.sleep(0.5)
-
-
-@pytest.mark.parametrize(
-    "sig, ignored", [(signal.SIGINT, False), (signal.SIGINT, True), (signal.SIGTERM, False)]
-)
-def test_ctrl_c_or_kill_saves_and_exits_cleanly(box, tmp_path, sig, ignored):
-    out = tmp_path / "interrupted"
-    proc = _start_cli(box, out, steps=10**9, ignore_sigint=ignored)
-    _wait_for(out / "progress.csv", proc)  # running, evaluated at least once
-    proc.send_signal(sig)
-    output, _ = proc.communicate(timeout=60)
-    assert proc.returncode == 130, output
-    assert "interrupted" in output and "--resume" in output
-    data = load_checkpoint(out / "checkpoint.pt")
-    assert data["counters"]["env_steps"] > 0
-
-
-def test_dead_worker_ends_the_run_with_a_message(box, tmp_path):
-    out = tmp_path / "killed"
-    proc = _start_cli(box, out, steps=10**9)
-    _wait_for(out / "progress.csv", proc)
-    children = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True, text=True).stdout.split()
-    # The coordinator's children: the resource tracker, then workers and the evaluator.
-    spawned = [int(pid) for pid in children if "spawn_main" in _cmdline(int(pid))]
-    assert spawned, children
-    os.kill(spawned[0], signal.SIGKILL)
-    output, _ = proc.communicate(timeout=60)
-    assert proc.returncode != 0
-    assert "died" in output, output
-
-
-def _cmdline(pid: int) -> str:
-    try:
-        return Path(f"/proc/{pid}/cmdline").read_text()
-    except OSError:
-        return ""
 
 
 def test_sim_config_round_trips_through_checkpoint(trained):

@@ -20,6 +20,7 @@ from pathlib import Path
 import torch.multiprocessing as mp
 
 from curinav_ros.learning.config import TrainConfig
+from curinav_ros.learning.processes import describe_exit, start_children, stop_children
 from curinav_ros.learning.trainer import build_shared
 from curinav_ros.learning.worker import worker_process
 
@@ -63,26 +64,21 @@ def bench_setting(
         )
         for rank in range(workers)
     ]
-    for p in procs:
-        p.start()
     try:
+        start_children(procs)
         deadline = time.monotonic() + start_timeout_s
-        while shared.updates.value < workers:  # every worker has compiled / warmed up once
+        while shared.total("updates") < workers:  # every worker has compiled / warmed up once
             _check_alive(procs)
             if time.monotonic() > deadline:
                 raise BenchError(f"workers did not finish a first update within {start_timeout_s:g} s")
             time.sleep(0.05)
         _sleep_watching(procs, warmup_s)
-        s0, u0, t0 = shared.env_steps.value, shared.updates.value, time.perf_counter()
+        s0, u0, t0 = shared.total("env_steps"), shared.total("updates"), time.perf_counter()
         _sleep_watching(procs, seconds)
-        s1, u1, t1 = shared.env_steps.value, shared.updates.value, time.perf_counter()
+        s1, u1, t1 = shared.total("env_steps"), shared.total("updates"), time.perf_counter()
     finally:
-        shared.stop.set()
-        for p in procs:
-            p.join(timeout=10)
-            if p.is_alive():
-                p.terminate()
-                p.join(timeout=5)
+        shared.request_stop()
+        stop_children(procs)
     dt = t1 - t0
     return TrainRate(workers, robots_per_worker, dt, s1 - s0, u1 - u0, (s1 - s0) / dt, (u1 - u0) / dt)
 
@@ -90,7 +86,7 @@ def bench_setting(
 def _check_alive(procs: list) -> None:
     for rank, p in enumerate(procs):
         if p.exitcode is not None:
-            raise BenchError(f"worker {rank} died (exit code {p.exitcode}); its traceback is above")
+            raise BenchError(f"worker {rank} died ({describe_exit(p.exitcode)}); any traceback is above")
 
 
 def _sleep_watching(procs: list, seconds: float) -> None:

@@ -8,9 +8,11 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import signal
 import sys
 
 from curinav_ros.core import ConfigError, MapError
+from curinav_ros.learning.processes import exit_status, install_stop_handlers
 
 # Subcommand modules, in help order.
 COMMAND_MODULES = [
@@ -33,15 +35,37 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class Interrupted(KeyboardInterrupt):
+    """A stop signal (SIGINT, SIGTERM, SIGHUP) reached a command."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _raise_interrupted(signum: int, frame: object) -> None:
+    raise Interrupted(signum)
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    # Every command stops promptly on Ctrl-C, kill, `timeout` or a closed terminal,
+    # also when the signal reaches its whole process group. What commands write is
+    # written atomically (temp file + rename), so nothing is left half-written.
+    # `train` handles the signals itself while its processes run (learning/processes.py).
+    install_stop_handlers(_raise_interrupted)
     try:
         return int(args.func(args) or 0)
     except (MapError, ConfigError, FileNotFoundError, ValueError) as exc:
         print(f"curinav {args.command}: error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        return 130
+    except KeyboardInterrupt as exc:
+        signum = exc.signum if isinstance(exc, Interrupted) else signal.SIGINT
+        try:
+            print(f"curinav {args.command}: interrupted by {signal.Signals(signum).name}", file=sys.stderr)
+        except OSError:
+            pass  # the terminal is gone (SIGHUP)
+        return exit_status(signum)
 
 
 if __name__ == "__main__":

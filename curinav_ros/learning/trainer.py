@@ -4,19 +4,19 @@ evaluator process, progress.csv, checkpoints and resume.
 Process layout (like the paper's): workers only train; the evaluator only
 evaluates snapshots of the shared model at a fixed interval; this process
 watches both, writes progress and checkpoints (one writer), and stops the run
-on budget, Ctrl-C or a dead worker.
+on budget, a stop signal (SIGINT, SIGTERM, SIGHUP, to it or to its whole
+process group) or a dead child; processes.py has the rules that keep each of
+those shutdowns bounded.
 """
 
 from __future__ import annotations
 
 import math
 import os
-import queue
-import signal
-import sys
 import time
 import traceback
 from dataclasses import replace
+from multiprocessing.connection import Connection
 from pathlib import Path
 
 import torch
@@ -32,8 +32,17 @@ from curinav_ros.learning.checkpoint import (
 from curinav_ros.learning.config import TrainConfig
 from curinav_ros.learning.evaluation import VALIDATION_SEED, evaluate, generate_episodes
 from curinav_ros.learning.networks import ICM, ActorCritic, IcmSpec, NetworkSpec
+from curinav_ros.learning.processes import (
+    StopRequest,
+    describe_exit,
+    exit_status,
+    ignore_stop_signals,
+    say,
+    start_children,
+    stop_children,
+)
 from curinav_ros.learning.shared_optim import SharedAdam
-from curinav_ros.learning.worker import STATS, SharedTraining, worker_process
+from curinav_ros.learning.worker import SharedTraining, worker_process
 
 PROGRESS_FIELDS = [
     "env_steps",
@@ -50,6 +59,7 @@ PROGRESS_FIELDS = [
 ]
 CHECKPOINT = "checkpoint.pt"
 BEST = "best.pt"
+RUN_LOG = "run.log"
 
 
 class TrainingError(RuntimeError):
@@ -57,7 +67,6 @@ class TrainingError(RuntimeError):
 
 
 def build_shared(config: TrainConfig) -> SharedTraining:
-    ctx = mp.get_context("spawn")
     torch.manual_seed(config.run.seed)  # reproducible initial weights
     beams = config.sim.laser.num_beams
     net = config.network
@@ -75,32 +84,43 @@ def build_shared(config: TrainConfig) -> SharedTraining:
         icm=icm,
         optim_ac=optim_ac,
         optim_icm=optim_icm,
-        env_steps=ctx.Value("q", 0),
-        updates=ctx.Value("q", 0),
-        episodes=ctx.Value("q", 0),
-        stats=ctx.Array("d", len(STATS)),
-        stop=ctx.Event(),
+        counts=SharedTraining.make_counts(config.run.workers),
+        stop_flag=SharedTraining.make_stop_flag(),
     )
 
 
 def evaluator_process(
-    config: TrainConfig, shared: SharedTraining, results: mp.Queue, interval: float
+    config: TrainConfig, shared: SharedTraining, results: Connection, interval: float
 ) -> None:
-    """Every ``interval`` s: snapshot the shared model and evaluate it greedily."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    """Every ``interval`` s: snapshot the shared model, evaluate it greedily and
+    send (env steps, updates, summary, weights) to the coordinator."""
+    ignore_stop_signals()
     torch.set_num_threads(1)
     try:
         episodes = generate_episodes(config.run.map, config.run.eval_episodes, VALIDATION_SEED, config.sim)
         model = ActorCritic(shared.actor_critic.spec)
         parent = os.getppid()
-        while not shared.stop.wait(interval) and os.getppid() == parent:
-            env_steps, updates = shared.env_steps.value, shared.updates.value
+        while _sleep_unless_stopped(shared, interval) and os.getppid() == parent:
+            env_steps, updates = shared.total("env_steps"), shared.total("updates")
             model.load_state_dict(shared.actor_critic.state_dict())
             summary = evaluate(model, config.run.map, episodes, config.sim).summary()
-            results.put((env_steps, updates, summary, model.state_dict()))
+            results.send((env_steps, updates, summary, model.state_dict()))
+    except BrokenPipeError:
+        pass  # the coordinator is gone
     except Exception:
         traceback.print_exc()
         raise SystemExit(1) from None
+
+
+def _sleep_unless_stopped(shared: SharedTraining, seconds: float) -> bool:
+    """Sleep ``seconds``; False as soon as the stop flag is set."""
+    end = time.monotonic() + seconds
+    while not shared.stop_requested():
+        left = end - time.monotonic()
+        if left <= 0:
+            return True
+        time.sleep(min(0.2, left))
+    return False
 
 
 class Trainer:
@@ -134,9 +154,8 @@ class Trainer:
                 self.shared.optim_ac.load_shared_state(saved["optim_actor_critic"])
             if self.shared.optim_icm is not None and saved.get("optim_icm"):
                 self.shared.optim_icm.load_shared_state(saved["optim_icm"])
-        self.shared.env_steps.value = int(self.counters["env_steps"])
-        self.shared.updates.value = int(self.counters["updates"])
-        self.shared.episodes.value = int(self.counters["episodes"])
+        self.shared.set_carried(**{k: self.counters[k] for k in ("env_steps", "updates", "episodes")})
+        self._seen = self.shared.totals()  # the per-row statistics are deltas since this
 
     # -- files -----------------------------------------------------------------
     def _save(self, name: str = CHECKPOINT, actor_critic: ActorCritic | None = None) -> Path:
@@ -160,15 +179,30 @@ class Trainer:
         line = ",".join(_fmt(row[k]) for k in PROGRESS_FIELDS) + "\n"
         atomic_write_bytes(path, lambda f: f.write((text + line).encode()))
 
+    def _log(self, line: str) -> None:
+        """One line in run.log: every start and every stop, with its reason (read
+        it after a run whose terminal is gone)."""
+        stamp = time.strftime("%Y-%m-%d %H:%M:%S")
+        with open(self.out / RUN_LOG, "a", encoding="utf-8") as f:
+            f.write(f"{stamp} {line}\n")
+
+    def _update_counters(self, wall0: float, t0: float) -> None:
+        totals = self.shared.totals()
+        self.counters["wall_seconds"] = wall0 + time.monotonic() - t0
+        for key in ("env_steps", "updates", "episodes"):
+            self.counters[key] = int(totals[key])
+
     # -- the run -----------------------------------------------------------------
     def run(self, progress: bool = True) -> int:
+        """Train until the budget, a stop signal or a dead child; always end with a
+        saved checkpoint. Returns 0, 1 (a child died) or 128 + the signal number."""
         cfg, sh = self.config, self.shared
         self.out.mkdir(parents=True, exist_ok=True)
         atomic_write_bytes(
             self.out / "config.yaml", lambda f: f.write(yaml.safe_dump(cfg.to_dict()).encode())
         )
         ctx = mp.get_context("spawn")
-        results: mp.Queue = ctx.Queue()
+        results, results_writer = ctx.Pipe(duplex=False)
         start_index = int(self.counters["starts"])
         self.counters["starts"] = start_index + 1
         procs = []
@@ -176,80 +210,77 @@ class Trainer:
             seed = (cfg.run.seed * 1_000_003 + start_index * 10_007 + rank) % (2**31)
             procs.append(ctx.Process(target=worker_process, args=(rank, cfg, sh, seed), daemon=True))
         evaluator = ctx.Process(
-            target=evaluator_process, args=(cfg, sh, results, cfg.run.eval_interval_s), daemon=True
+            target=evaluator_process, args=(cfg, sh, results_writer, cfg.run.eval_interval_s), daemon=True
         )
+        children = [*procs, evaluator]
         wall0 = self.counters["wall_seconds"]
         t0 = time.monotonic()
-        last_ckpt = t0
-        status, message = 0, "budget reached"
-        for p in [*procs, evaluator]:
-            p.start()
-        # Ctrl-C and `kill` both end the run cleanly (checkpoint, then exit), also
-        # when a shell started it in the background with SIGINT ignored (nohup ... &).
-        previous = {sig: signal.signal(sig, _interrupt) for sig in (signal.SIGINT, signal.SIGTERM)}
-        try:
-            while True:
-                self.counters["wall_seconds"] = wall0 + time.monotonic() - t0
-                self.counters["env_steps"] = sh.env_steps.value
-                self.counters["updates"] = sh.updates.value
-                self.counters["episodes"] = sh.episodes.value
-                dead = [i for i, p in enumerate(procs) if p.exitcode is not None]
-                if dead or evaluator.exitcode is not None:
-                    who = f"worker {dead[0]}" if dead else "evaluator"
-                    code = procs[dead[0]].exitcode if dead else evaluator.exitcode
-                    status, message = 1, f"{who} died (exit code {code}); its traceback is above"
-                    break
-                if sh.env_steps.value >= cfg.run.total_env_steps:
-                    break
-                if 0 < cfg.run.max_wall_s <= self.counters["wall_seconds"]:
-                    message = f"wall-time budget of {cfg.run.max_wall_s:.0f} s reached"
-                    break
-                try:
-                    env_steps, updates, summary, weights = results.get(timeout=1.0)
-                except queue.Empty:
-                    pass
-                else:
-                    if self._on_evaluation(env_steps, updates, summary, weights, progress):
-                        message = f"success {summary['success_pct']:.1f}% reached the stop threshold"
-                        break
-                if time.monotonic() - last_ckpt >= cfg.run.checkpoint_interval_s:
-                    self._save()
-                    last_ckpt = time.monotonic()
-        except KeyboardInterrupt:
-            status, message = 130, "interrupted"
-        finally:
-            for sig, handler in previous.items():
-                signal.signal(sig, handler)
-            sh.stop.set()
-            for p in [*procs, evaluator]:
-                p.join(timeout=10)
-                if p.is_alive():
-                    p.terminate()
-                    p.join(timeout=5)
-        self.counters["wall_seconds"] = wall0 + time.monotonic() - t0
-        self.counters["env_steps"] = sh.env_steps.value
-        self.counters["updates"] = sh.updates.value
-        path = self._save()
-        print(
-            f"\n{message}: {self.counters['env_steps']:,} env steps, {self.counters['updates']:,} updates, "
+        self._log(f"start {start_index + 1}: {self.counters['env_steps']:,} env steps so far")
+        with StopRequest().installed() as stop:
+            try:
+                start_children(children)
+                # The evaluator is now the pipe's only writer: if it dies, even in
+                # the middle of a message, recv() ends with EOFError, never blocks.
+                results_writer.close()
+                status, message = self._loop(stop, procs, evaluator, results, wall0, t0, progress)
+            finally:
+                # Reached on every path, with the stop signals still handled (a
+                # second signal cannot cut the save short); every wait is bounded.
+                sh.request_stop()
+                stop_children(children)
+                results.close()
+                self._update_counters(wall0, t0)
+                path = self._save()
+        line = (
+            f"{message}: {self.counters['env_steps']:,} env steps, {self.counters['updates']:,} updates, "
             f"{self.counters['wall_seconds']:.0f} s; checkpoint {path}"
-            + ("; continue with --resume" if status else ""),
-            file=sys.stderr if status else sys.stdout,
-            flush=True,
+            + ("; continue with --resume" if status else "")
         )
+        self._log(line)
+        say(f"\n{line}", error=bool(status))
         return status
+
+    def _loop(
+        self,
+        stop: StopRequest,
+        procs: list,
+        evaluator: mp.Process,
+        results: Connection,
+        wall0: float,
+        t0: float,
+        progress: bool,
+    ) -> tuple[int, str]:
+        """Watch the run until it should end; returns (exit status, reason)."""
+        cfg = self.config
+        last_ckpt = time.monotonic()
+        while True:
+            self._update_counters(wall0, t0)
+            if stop.signum is not None:
+                return exit_status(stop.signum), f"interrupted by {stop.name}"
+            for who, child in [*((f"worker {i}", p) for i, p in enumerate(procs)), ("evaluator", evaluator)]:
+                if child.exitcode is not None:
+                    return 1, f"{who} died ({describe_exit(child.exitcode)}); any traceback is above"
+            if self.counters["env_steps"] >= cfg.run.total_env_steps:
+                return 0, "budget reached"
+            if 0 < cfg.run.max_wall_s <= self.counters["wall_seconds"]:
+                return 0, f"wall-time budget of {cfg.run.max_wall_s:.0f} s reached"
+            evaluation = _receive(results, timeout=1.0)
+            if evaluation is not None and self._on_evaluation(*evaluation, progress):
+                return 0, f"success {evaluation[2]['success_pct']:.1f}% reached the stop threshold"
+            if time.monotonic() - last_ckpt >= cfg.run.checkpoint_interval_s:
+                self._save()
+                last_ckpt = time.monotonic()
 
     def _on_evaluation(
         self, env_steps: int, updates: int, summary: dict, weights: dict, progress: bool
     ) -> bool:
         """Record one evaluation; True when the run should stop early."""
-        with self.shared.stats.get_lock():
-            st = dict(zip(STATS, self.shared.stats, strict=True))
-            for i in range(len(STATS)):
-                self.shared.stats[i] = 0.0
+        totals = self.shared.totals()
+        st = {k: totals[k] - self._seen[k] for k in totals}  # since the last evaluation
+        self._seen = totals
         ent_sum, ent_n = st["entropy_sum"], st["entropy_steps"]
         ri_sum, ri_n = st["intrinsic_sum"], st["intrinsic_steps"]
-        ended = st["episodes_ended"]
+        ended = st["episodes"]
         row = {
             "env_steps": env_steps,
             "updates": updates,
@@ -271,19 +302,26 @@ class Trainer:
             self._save(BEST, actor_critic=snapshot)
         if progress:
             rate = env_steps / max(self.counters["wall_seconds"], 1e-9)
-            print(
+            say(
                 f"[{env_steps / 1e6:7.2f}M steps | {updates:8,d} upd | {row['wall_seconds']:6.0f} s | "
                 f"{rate:6.0f} st/s] success {100 * success:5.1f}% (best {100 * self.best_success:5.1f}%) "
                 f"reward {row['avg_reward']:7.3f} steps {row['avg_steps']:6.1f} "
                 f"entropy {row['policy_entropy']:.3f} r_i {row['mean_intrinsic_reward']:.4f} "
-                f"train success {100 * row['train_success_ratio']:5.1f}%",
-                flush=True,
+                f"train success {100 * row['train_success_ratio']:5.1f}%"
             )
         return success >= self.config.run.stop_at_success
 
 
-def _interrupt(signum: int, frame: object) -> None:
-    raise KeyboardInterrupt
+def _receive(results: Connection, timeout: float) -> tuple | None:
+    """The evaluator's next message, or None after ``timeout`` s. A pipe that
+    ended (the evaluator died, perhaps mid-message) gives None too: the run
+    loop sees the dead evaluator on its next pass."""
+    try:
+        if results.poll(timeout):
+            return results.recv()
+    except (EOFError, OSError):
+        time.sleep(timeout)  # the writer is gone; its exit code follows shortly
+    return None
 
 
 def _fmt(v: float) -> str:

@@ -9,7 +9,6 @@ steps), which gives the same gradients as keeping the graph step by step.
 from __future__ import annotations
 
 import os
-import signal
 import traceback
 from dataclasses import dataclass
 
@@ -21,33 +20,61 @@ from curinav_ros.core.sim import NavSim
 from curinav_ros.learning.config import TrainConfig
 from curinav_ros.learning.losses import a3c_loss, icm_loss, intrinsic_reward, n_step_returns
 from curinav_ros.learning.networks import ICM, ActorCritic, LstmState
+from curinav_ros.learning.processes import ignore_stop_signals
 
-STATS = (
+# Per-worker running totals, one row per worker (one writer each, so no lock:
+# see processes.py) plus a last row for the totals of earlier starts of a
+# resumed run. The coordinator sums the rows.
+COUNTS = (
+    "env_steps",  # robot-steps, K x B per update
+    "updates",
+    "episodes",  # training episodes ended (stochastic policy)
+    "episodes_reached",
+    "episodes_collided",
     "entropy_sum",
     "entropy_steps",
     "intrinsic_sum",
     "intrinsic_steps",
-    "episodes_ended",  # training episodes (stochastic policy)
-    "episodes_reached",
-    "episodes_collided",
 )
-_S = {name: i for i, name in enumerate(STATS)}
+_C = {name: i for i, name in enumerate(COUNTS)}
 
 
 @dataclass
 class SharedTraining:
-    """What every worker shares: the models, their optimizers, counters, stop flag."""
+    """What every worker shares: the models, their optimizers, counters, stop flag.
+    Nothing here holds a lock, so a child killed at any moment blocks nobody."""
 
     actor_critic: ActorCritic
     icm: ICM | None
     optim_ac: torch.optim.Optimizer
     optim_icm: torch.optim.Optimizer | None
-    env_steps: object  # mp.Value('q')
-    updates: object  # mp.Value('q')
-    episodes: object  # mp.Value('q')
-    # Running sums since the coordinator last read them, indexed by STATS.
-    stats: object  # mp.Array('d', len(STATS))
-    stop: object  # mp.Event
+    counts: torch.Tensor  # (workers + 1, len(COUNTS)) float64, shared memory
+    stop_flag: torch.Tensor  # (1,) uint8, shared memory; set by the coordinator only
+
+    @staticmethod
+    def make_counts(workers: int) -> torch.Tensor:
+        return torch.zeros(workers + 1, len(COUNTS), dtype=torch.float64).share_memory_()
+
+    @staticmethod
+    def make_stop_flag() -> torch.Tensor:
+        return torch.zeros(1, dtype=torch.uint8).share_memory_()
+
+    def totals(self) -> dict[str, float]:
+        return dict(zip(COUNTS, self.counts.sum(0).tolist(), strict=True))
+
+    def total(self, name: str) -> int:
+        return int(self.counts[:, _C[name]].sum())
+
+    def set_carried(self, **values: float) -> None:
+        """The totals of a resumed run's earlier starts (the last row)."""
+        for name, value in values.items():
+            self.counts[-1, _C[name]] = float(value)
+
+    def request_stop(self) -> None:
+        self.stop_flag[0] = 1
+
+    def stop_requested(self) -> bool:
+        return bool(self.stop_flag[0])
 
 
 @dataclass
@@ -77,6 +104,7 @@ class Worker:
         self.rank = rank
         self.config = config
         self.shared = shared
+        self.counts = shared.counts[rank]  # this worker's own row
         self.sim = NavSim(config.run.map, config.run.robots_per_worker, config.sim)
         self.beams = config.sim.laser.num_beams
         self.actor_critic = ActorCritic(shared.actor_critic.spec)
@@ -114,12 +142,10 @@ class Worker:
             done = r.terminated | r.truncated
             if done.any():
                 self.obs = torch.from_numpy(self.sim.reset_done())
-                with self.shared.episodes.get_lock():
-                    self.shared.episodes.value += int(done.sum())
-                with self.shared.stats.get_lock():
-                    self.shared.stats[_S["episodes_ended"]] += int(done.sum())
-                    self.shared.stats[_S["episodes_reached"]] += int(r.info["reached"].sum())
-                    self.shared.stats[_S["episodes_collided"]] += int(r.info["collided"].sum())
+                row = self.counts
+                row[_C["episodes"]] += int(done.sum())
+                row[_C["episodes_reached"]] += int(r.info["reached"].sum())
+                row[_C["episodes_collided"]] += int(r.info["collided"].sum())
             else:
                 self.obs = step_obs
             self.starts = torch.from_numpy(done).float()
@@ -161,17 +187,14 @@ class Worker:
         self._apply(
             loss.total, self.actor_critic, self.shared.actor_critic, self.shared.optim_ac, a3c.grad_clip
         )
-        sh = self.shared
-        with sh.env_steps.get_lock():
-            sh.env_steps.value += t * b
-        with sh.updates.get_lock():
-            sh.updates.value += 1
-        with sh.stats.get_lock():
-            sh.stats[_S["entropy_sum"]] += float(loss.entropy.detach()) * b
-            sh.stats[_S["entropy_steps"]] += t * b
-            if self.icm is not None:
-                sh.stats[_S["intrinsic_sum"]] += float(r_i.sum())
-                sh.stats[_S["intrinsic_steps"]] += t * b
+        row = self.counts
+        row[_C["env_steps"]] += t * b
+        row[_C["updates"]] += 1
+        row[_C["entropy_sum"]] += float(loss.entropy.detach()) * b
+        row[_C["entropy_steps"]] += t * b
+        if self.icm is not None:
+            row[_C["intrinsic_sum"]] += float(r_i.sum())
+            row[_C["intrinsic_steps"]] += t * b
 
     @staticmethod
     def _apply(
@@ -198,14 +221,14 @@ class Worker:
     def run(self) -> None:
         parent = os.getppid()
         # Stop with the coordinator: also when it was killed and never set `stop`.
-        while not self.shared.stop.is_set() and os.getppid() == parent:
+        while not self.shared.stop_requested() and os.getppid() == parent:
             self.sync()
             self.update(self.collect())
 
 
 def worker_process(rank: int, config: TrainConfig, shared: SharedTraining, seed: int) -> None:
     """Entry point of a worker process."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the coordinator handles Ctrl-C
+    ignore_stop_signals()  # the coordinator handles Ctrl-C, SIGTERM, SIGHUP
     torch.set_num_threads(1)
     torch.manual_seed(seed)
     np.random.seed(seed % (2**32))

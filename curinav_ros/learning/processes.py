@@ -1,0 +1,142 @@
+"""How the trainer's processes start and stop, in one place.
+
+The rules that keep every shutdown bounded (issue: a SIGTERM to the whole
+process group once hung the coordinator forever):
+
+- Only the coordinator decides to stop. Children (workers, the evaluator)
+  ignore SIGINT, SIGTERM and SIGHUP, which reach the whole process group when
+  a terminal closes, ``timeout`` fires or systemd stops a unit. They exit when
+  the shared stop flag is set or their parent is gone.
+- Children share nothing that has a lock: counters and the stop flag are
+  shared-memory tensors with one writer per cell, the weights are shared
+  tensors, evaluation results come through a pipe whose only writer is the
+  evaluator. A child killed at any instant can block neither the
+  coordinator's save nor its exit.
+- The coordinator's signal handlers only record the signal; its loop notices
+  it within a second and runs the normal shutdown (stop flag, bounded joins,
+  SIGKILL for what is left, then the checkpoint).
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+import threading
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from multiprocessing.process import BaseProcess
+
+# The signals that stop a run: Ctrl-C, kill/timeout/systemd, a closed terminal.
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
+
+def install_stop_handlers(handler: Callable[[int, object], None]) -> dict[int, object]:
+    """Set ``handler`` for the stop signals; returns the previous handlers.
+
+    A SIGHUP or SIGTERM ignored when the process started stays ignored (``nohup``
+    means: survive the terminal closing). SIGINT is handled even then: a shell
+    starts background jobs (``cmd &``) with SIGINT ignored, yet ``kill -INT``
+    is meant to stop the run."""
+    previous = {}
+    for sig in STOP_SIGNALS:
+        if sig != signal.SIGINT and signal.getsignal(sig) is signal.SIG_IGN:
+            continue
+        previous[sig] = signal.signal(sig, handler)
+    return previous
+
+
+def ignore_stop_signals() -> None:
+    """In a child: leave SIGINT/SIGTERM/SIGHUP to the coordinator. Called first
+    thing in a child's entry point; signals that arrived while the child was
+    starting were blocked (see ``start_children``) and are dropped here."""
+    for sig in STOP_SIGNALS:
+        signal.signal(sig, signal.SIG_IGN)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)
+
+
+def start_children(procs: list[BaseProcess]) -> None:
+    """Start ``procs`` with the stop signals blocked, so a child cannot die of a
+    group signal before its entry point ignores them (the blocked mask is
+    inherited through fork and exec; dispositions with handlers are not).
+    The coordinator's own pending signals are delivered once unblocked."""
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
+    try:
+        for p in procs:
+            p.start()
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def stop_children(procs: list[BaseProcess], grace_s: float = 5.0) -> None:
+    """Join ``procs`` for at most ``grace_s`` in all (the caller has set the stop
+    flag), then SIGKILL what is still running: they ignore SIGTERM by design."""
+    deadline = time.monotonic() + grace_s
+    for p in procs:
+        if p.pid is not None:
+            p.join(timeout=max(0.0, deadline - time.monotonic()))
+    for p in procs:
+        if p.pid is not None and p.exitcode is None:
+            p.kill()
+            p.join(timeout=2.0)
+
+
+def describe_exit(code: int | None) -> str:
+    """'exit code 1' or 'killed by SIGKILL' for a child's ``exitcode``."""
+    if code is not None and code < 0:
+        try:
+            return f"killed by {signal.Signals(-code).name}"
+        except ValueError:
+            return f"killed by signal {-code}"
+    return f"exit code {code}"
+
+
+class StopRequest:
+    """The coordinator's record of a stop signal: handlers note the first signal
+    and return (no exception raised at an arbitrary line, so no save is ever cut
+    in half); the run loop polls ``signum``."""
+
+    def __init__(self) -> None:
+        self.signum: int | None = None
+
+    def _handler(self, signum: int, frame: object) -> None:
+        if self.signum is None:
+            self.signum = signum
+
+    @property
+    def name(self) -> str:
+        return signal.Signals(self.signum).name if self.signum is not None else ""
+
+    @contextmanager
+    def installed(self) -> Iterator[StopRequest]:
+        """Handle the stop signals for the duration (main thread only; elsewhere
+        signals cannot be handled and the process's own handlers stay)."""
+        if threading.current_thread() is not threading.main_thread():
+            yield self
+            return
+        previous = install_stop_handlers(self._handler)
+        try:
+            yield self
+        finally:
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
+
+
+def exit_status(signum: int) -> int:
+    """The shell's convention for a run ended by a signal: 128 + its number."""
+    return 128 + signum
+
+
+def say(text: str, error: bool = False) -> None:
+    """Print one line; if the terminal is gone (SIGHUP: EIO) or the pipe closed
+    (EPIPE), send further output to /dev/null instead of failing the shutdown
+    (Python would otherwise also fail flushing stdout at exit)."""
+    stream = sys.stderr if error else sys.stdout
+    try:
+        print(text, file=stream, flush=True)
+    except OSError:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        for fd in (1, 2):
+            os.dup2(devnull, fd)
+        os.close(devnull)

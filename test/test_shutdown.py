@@ -1,0 +1,360 @@
+"""Every way a training run is stopped ends in a saved checkpoint, a one-line
+message and an exit within seconds, with no process of the run left behind.
+
+Each run is a real `curinav train` in a session of its own (``setsid``), so
+signals can go to its coordinator alone or to its whole process group, as
+``timeout``, systemd and batch schedulers send them. No timing assertions
+beyond generous bounds on "it ended at all".
+"""
+
+from __future__ import annotations
+
+import fcntl
+import os
+import pty
+import select
+import signal
+import subprocess
+import sys
+import termios
+import time
+from dataclasses import fields
+from pathlib import Path
+
+import pytest
+import torch
+from conftest import box, write_map
+
+from curinav_ros.learning.checkpoint import load_checkpoint
+from curinav_ros.learning.config import TrainConfig
+from curinav_ros.learning.trainer import Trainer, build_shared
+
+EXIT_WITHIN_S = 30.0  # the shutdown itself is bounded by ~7 s (processes.stop_children)
+GONE_WITHIN_S = 10.0
+
+
+@pytest.fixture(scope="module")
+def box_map(tmp_path_factory) -> Path:
+    return write_map(
+        tmp_path_factory.mktemp("box"), box(2.4, 2.4, wall_m=0.04, resolution=0.02), 0.02, name="box"
+    )
+
+
+def write_config(path: Path, box_map: Path, checkpoint_interval_s: float = 3600.0) -> Path:
+    path.write_text(
+        "variant: shutdown_test\n"
+        "a3c: {lr: 1.0e-3, rollout_steps: 10}\n"
+        f"run: {{map: '{box_map}', workers: 2, robots_per_worker: 2, total_env_steps: 1000000000,"
+        f" eval_interval_s: 1.0, eval_episodes: 4, checkpoint_interval_s: {checkpoint_interval_s}}}\n"
+    )
+    return path
+
+
+class Run:
+    """`curinav train` in its own session; the coordinator is the session leader."""
+
+    def __init__(
+        self, out: Path, config: Path, resume: bool = False, tty: bool = False, nohup: bool = False
+    ) -> None:
+        self.out = out
+        cmd = [sys.executable, "-m", "curinav_ros.cli.main", "train", "--out", str(out)]
+        cmd += ["--resume"] if resume else ["--config", str(config)]
+        self.master = None
+        if tty:  # a terminal of its own: closing it hangs up the session (SIGHUP)
+            self.master, slave = pty.openpty()
+            self.proc = subprocess.Popen(
+                cmd,
+                stdin=slave,
+                stdout=slave,
+                stderr=slave,
+                start_new_session=True,
+                preexec_fn=lambda: fcntl.ioctl(0, termios.TIOCSCTTY, 0),
+            )
+            os.close(slave)
+        else:
+            self.proc = subprocess.Popen(
+                cmd,
+                stdout=subprocess.PIPE,
+                stderr=subprocess.STDOUT,
+                text=True,
+                start_new_session=True,
+                preexec_fn=_as_nohup_background if nohup else None,
+            )
+        self.sid = self.proc.pid
+
+    def _drain_tty(self) -> None:
+        while self.master is not None and select.select([self.master], [], [], 0)[0]:
+            try:
+                os.read(self.master, 65536)
+            except OSError:
+                return
+
+    def wait_until_evaluated(self, rows: int = 1, timeout: float = 180.0) -> None:
+        """Running for real: every child up, the evaluator has reported ``rows`` times."""
+        progress = self.out / "progress.csv"
+        end = time.monotonic() + timeout
+        while not (progress.is_file() and len(progress.read_text().splitlines()) > rows):
+            self._drain_tty()
+            assert self.proc.poll() is None, self.finish()[1]
+            assert time.monotonic() < end, "the run never reported an evaluation"
+            time.sleep(0.2)
+
+    def children(self) -> list[int]:
+        """The run's worker and evaluator processes (not the resource tracker)."""
+        return [p for p in session_pids(self.sid) if p != self.sid and "spawn_main" in cmdline(p)]
+
+    def finish(self) -> tuple[int, str]:
+        try:
+            if self.master is not None:
+                code = self.proc.wait(timeout=EXIT_WITHIN_S)
+                return code, ""
+            output, _ = self.proc.communicate(timeout=EXIT_WITHIN_S)
+            return self.proc.returncode, output
+        finally:
+            self.kill()
+
+    def kill(self) -> None:
+        if self.proc.poll() is None:
+            os.killpg(self.sid, signal.SIGKILL)
+            self.proc.wait()
+
+    def left_behind(self) -> list[int]:
+        """Live processes of the run's session, GONE_WITHIN_S after it ended."""
+        end = time.monotonic() + GONE_WITHIN_S
+        while (pids := session_pids(self.sid)) and time.monotonic() < end:
+            time.sleep(0.2)
+        return pids
+
+
+def _as_nohup_background() -> None:
+    """What `nohup cmd &` does: SIGHUP ignored (nohup), SIGINT ignored (&)."""
+    signal.signal(signal.SIGHUP, signal.SIG_IGN)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def session_pids(sid: int) -> list[int]:
+    """Live (not zombie) processes whose session is ``sid``."""
+    pids = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            stat = (entry / "stat").read_text()
+        except OSError:
+            continue
+        after_name = stat.rsplit(")", 1)[1].split()
+        state, session = after_name[0], int(after_name[3])
+        if session == sid and state != "Z":
+            pids.append(int(entry.name))
+    return pids
+
+
+def cmdline(pid: int) -> str:
+    try:
+        return Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode()
+    except OSError:
+        return ""
+
+
+def run_log(out: Path) -> str:
+    return (out / "run.log").read_text()
+
+
+def check_resumable(out: Path, run_it: bool, extra_steps: int = 200) -> None:
+    """The checkpoint loads and a resumed run starts from it (weights, both
+    optimizers, counters); with ``run_it`` the resumed run also trains
+    ``extra_steps`` more env steps in-process and stops on its own."""
+    before = load_checkpoint(out / "checkpoint.pt")["counters"]
+    assert before["env_steps"] > 0 and before["updates"] > 0
+    trainer = Trainer(TrainConfig(), out, resume=True, total_env_steps=before["env_steps"] + extra_steps)
+    assert trainer.shared.total("updates") == before["updates"]
+    assert trainer.config.variant == "shutdown_test"  # the run's own config, not the one passed
+    if not run_it:
+        return
+    assert trainer.run(progress=False) == 0
+    after = load_checkpoint(out / "checkpoint.pt")["counters"]
+    assert after["env_steps"] >= before["env_steps"] + extra_steps
+    assert after["starts"] == before["starts"] + 1
+
+
+SIGNAL_CASES = [
+    # (signal, to the whole group?)
+    (signal.SIGINT, False),
+    (signal.SIGTERM, False),
+    (signal.SIGINT, True),
+    (signal.SIGTERM, True),  # `timeout`, systemd's KillMode=control-group, batch schedulers
+    (signal.SIGHUP, True),
+]
+
+
+@pytest.mark.parametrize("sig, group", SIGNAL_CASES, ids=lambda v: getattr(v, "name", str(v)))
+def test_stop_signal_saves_and_exits(box_map, tmp_path, sig, group):
+    out = tmp_path / "run"
+    run = Run(out, write_config(tmp_path / "cfg.yaml", box_map))
+    try:
+        run.wait_until_evaluated()
+        (os.killpg if group else os.kill)(run.sid, sig)
+        code, output = run.finish()
+    finally:
+        run.kill()
+    assert code == 128 + sig, output
+    name = signal.Signals(sig).name
+    assert f"interrupted by {name}" in output and "--resume" in output, output
+    assert f"interrupted by {name}" in run_log(out)
+    assert run.left_behind() == []
+    check_resumable(out, run_it=group and sig == signal.SIGTERM)
+
+
+def test_terminal_closed_saves_and_exits(box_map, tmp_path):
+    """No nohup, the terminal goes away: the kernel hangs up the session (SIGHUP to
+    the foreground group) and further writes to the terminal fail with EIO."""
+    out = tmp_path / "run"
+    run = Run(out, write_config(tmp_path / "cfg.yaml", box_map), tty=True)
+    try:
+        run.wait_until_evaluated()
+        os.close(run.master)
+        run.master = None
+        code = run.proc.wait(timeout=EXIT_WITHIN_S)
+    finally:
+        run.kill()
+    assert code == 128 + signal.SIGHUP
+    assert "interrupted by SIGHUP" in run_log(out)
+    assert run.left_behind() == []
+    check_resumable(out, run_it=True)
+
+
+@pytest.mark.parametrize("victim", ["worker", "evaluator"])
+def test_dead_child_ends_the_run_with_a_saved_checkpoint(box_map, tmp_path, victim):
+    # checkpoint_interval_s 0: the coordinator saves on every pass of its loop,
+    # so the kill often lands while it is writing a checkpoint.
+    out = tmp_path / "run"
+    run = Run(out, write_config(tmp_path / "cfg.yaml", box_map, checkpoint_interval_s=0.0))
+    try:
+        run.wait_until_evaluated()
+        children = run.children()
+        assert len(children) == 3, children  # two workers, then the evaluator
+        os.kill(children[0] if victim == "worker" else children[-1], signal.SIGKILL)
+        code, output = run.finish()
+    finally:
+        run.kill()
+    assert code == 1, output
+    who = "worker 0" if victim == "worker" else "evaluator"
+    assert f"{who} died (killed by SIGKILL)" in output, output
+    assert "--resume" in output
+    assert run.left_behind() == []
+    check_resumable(out, run_it=victim == "worker")
+
+
+def test_group_signal_while_children_start(box_map, tmp_path):
+    """SIGTERM to the group while the workers are still importing torch: they
+    cannot die of it (signals are blocked until they ignore them)."""
+    out = tmp_path / "run"
+    run = Run(out, write_config(tmp_path / "cfg.yaml", box_map))
+    try:
+        end = time.monotonic() + 120
+        while len(run.children()) < 3:
+            assert run.proc.poll() is None and time.monotonic() < end
+            time.sleep(0.02)
+        os.killpg(run.sid, signal.SIGTERM)
+        code, output = run.finish()
+    finally:
+        run.kill()
+    assert code == 128 + signal.SIGTERM, output
+    assert "interrupted by SIGTERM" in output
+    assert "died" not in output, output  # no child died of the signal
+    assert load_checkpoint(out / "checkpoint.pt")["counters"]["starts"] == 1
+    assert run.left_behind() == []
+
+
+def test_nothing_shared_with_the_children_has_a_lock(box_map):
+    """A child killed while holding a lock would block whoever waits for it next
+    (the coordinator's save or exit): so the shared state holds none."""
+    import multiprocessing.synchronize as mp_sync
+
+    shared = build_shared(TrainConfig.from_dict({"run": {"map": str(box_map)}}))
+    for f in fields(shared):
+        value = getattr(shared, f.name)
+        assert not isinstance(value, mp_sync.SemLock | mp_sync.Condition | mp_sync.Event), f.name
+        assert not hasattr(value, "get_lock"), f.name  # mp.Value / mp.Array
+        if isinstance(value, torch.Tensor):
+            assert value.is_shared(), f.name
+
+
+def test_nohup_background_run_survives_hangup_and_stops_on_sigint(box_map, tmp_path):
+    """`nohup curinav train ... &`: a hangup must not end the run (that is what
+    nohup asks for), while `kill -INT` still stops it cleanly."""
+    out = tmp_path / "run"
+    run = Run(out, write_config(tmp_path / "cfg.yaml", box_map), nohup=True)
+    try:
+        run.wait_until_evaluated()
+        rows = len((out / "progress.csv").read_text().splitlines())
+        os.killpg(run.sid, signal.SIGHUP)
+        run.wait_until_evaluated(rows=rows + 2)  # still training and evaluating after the hangup
+        assert len(run.children()) == 3
+        os.kill(run.sid, signal.SIGINT)
+        code, output = run.finish()
+    finally:
+        run.kill()
+    assert code == 128 + signal.SIGINT, output
+    assert "interrupted by SIGINT" in output
+    assert run.left_behind() == []
+    check_resumable(out, run_it=False)
+
+
+def _start_cli(*args: str, cwd: Path) -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, "-m", "curinav_ros.cli.main", *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        start_new_session=True,
+        cwd=cwd,
+    )
+
+
+def _stop_group(proc: subprocess.Popen, sig: int = signal.SIGTERM) -> tuple[int, str]:
+    try:
+        os.killpg(proc.pid, sig)
+        output, _ = proc.communicate(timeout=EXIT_WITHIN_S)
+        return proc.returncode, output
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+
+
+def test_bench_train_stopped_by_group_signal_leaves_no_workers(box_map, tmp_path):
+    proc = _start_cli(
+        "bench", "train", "--config", str(write_config(tmp_path / "cfg.yaml", box_map)),
+        "--settings", "2x2", "--seconds", "600", "--warmup", "0", cwd=tmp_path,
+    )  # fmt: skip
+    end = time.monotonic() + 120
+    while len([p for p in session_pids(proc.pid) if "spawn_main" in cmdline(p)]) < 2:
+        assert proc.poll() is None and time.monotonic() < end
+        time.sleep(0.1)
+    time.sleep(2.0)  # the workers are past their start-up, into the measurement
+    code, output = _stop_group(proc)
+    assert code == 128 + signal.SIGTERM, output
+    assert "curinav bench: interrupted by SIGTERM" in output, output
+    gone = time.monotonic() + GONE_WITHIN_S
+    while session_pids(proc.pid) and time.monotonic() < gone:
+        time.sleep(0.2)
+    assert session_pids(proc.pid) == []
+
+
+def test_evaluate_stopped_by_group_signal_writes_nothing_half(tmp_path):
+    """A large suite stopped midway: a prompt exit, and no table file at all
+    (each is written whole, after every map is done), no temp file left."""
+    from curinav_ros.learning.policy import default_model_path
+
+    out = tmp_path / "tables"
+    proc = _start_cli(
+        "evaluate", "--model", str(default_model_path()), "--maps", "map1", "map2", "map3", "map4",
+        "--episodes", "300", "--out", str(out), cwd=tmp_path,
+    )  # fmt: skip
+    time.sleep(6.0)  # imports done, the first maps being evaluated
+    assert proc.poll() is None, proc.communicate()[0]
+    code, output = _stop_group(proc)
+    assert code == 128 + signal.SIGTERM, output
+    assert "curinav evaluate: interrupted by SIGTERM" in output, output
+    assert not out.exists() or list(out.iterdir()) == []
