@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
+import pytest
+
 from curinav_ros.bench.train_bench import bench_setting
 from curinav_ros.learning.config import TrainConfig
 from curinav_ros.resources import config_dir
@@ -19,3 +21,28 @@ def test_bench_train_smoke():
     for value in (rate.env_steps_per_s, rate.updates_per_s):
         assert math.isfinite(value) and value > 0
     assert rate.env_steps > 0 and rate.updates > 0
+
+
+def test_bench_breakdown_accounts_for_every_phase():
+    from curinav_ros.bench.train_bench import bench_breakdown
+    from curinav_ros.learning.worker import PHASES
+
+    config = TrainConfig.from_yaml(config_dir() / "train" / "icm_entropy_fast.yaml")
+    r = bench_breakdown(config, robots_per_worker=4, updates=5, warmup_updates=1)
+    assert r.env_steps == 5 * 4 * config.a3c.rollout_steps
+    assert set(r.phases) == {*PHASES, "other"}
+    for phase in PHASES:  # the ICM is on in this config: every phase ran
+        assert r.phases[phase] > 0, phase
+    assert sum(r.phases.values()) == pytest.approx(r.seconds, rel=1e-6)
+
+
+def test_bench_train_breakdown_cli(capsys):
+    from curinav_ros.cli.main import main
+
+    assert main(["bench", "train", "--breakdown", "--config", "icm_entropy", "--settings", "1x2",
+                 "--updates", "3"]) == 0  # fmt: skip
+    lines = capsys.readouterr().out.splitlines()
+    header = next(i for i, line in enumerate(lines) if line.split()[:2] == ["B", "steps/s"])
+    assert lines[header].split()[2:] == ["simulator", "forward", "icm", "backward", "optimizer", "sync",
+                                         "other", "total"]  # fmt: skip
+    assert lines[header + 1].split()[0] == "2"

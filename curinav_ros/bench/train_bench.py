@@ -17,12 +17,15 @@ import time
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+import torch
 import torch.multiprocessing as mp
 
 from curinav_ros.learning.config import TrainConfig
 from curinav_ros.learning.processes import describe_exit, start_children, stop_children
 from curinav_ros.learning.trainer import build_shared
-from curinav_ros.learning.worker import worker_process
+from curinav_ros.learning.worker import COUNTS, PHASES, Worker, worker_process
+
+_C_ENV_STEPS = COUNTS.index("env_steps")
 
 # (workers, robots per worker B): the settings `curinav bench train` measures.
 DEFAULT_SETTINGS = [(1, 1), (2, 1), (2, 16), (2, 64)]
@@ -81,6 +84,42 @@ def bench_setting(
         stop_children(procs)
     dt = t1 - t0
     return TrainRate(workers, robots_per_worker, dt, s1 - s0, u1 - u0, (s1 - s0) / dt, (u1 - u0) / dt)
+
+
+@dataclass
+class TrainBreakdown:
+    robots_per_worker: int
+    rollout_steps: int
+    updates: int
+    env_steps: int
+    seconds: float  # wall time of the measured updates
+    phases: dict[str, float]  # seconds per PHASES entry, plus "other"
+
+    def us_per_step(self, phase: str) -> float:
+        return 1e6 * self.phases[phase] / self.env_steps
+
+
+def bench_breakdown(
+    config: TrainConfig, robots_per_worker: int, updates: int = 200, warmup_updates: int = 20
+) -> TrainBreakdown:
+    """Where one worker's time goes: a single worker in this process (one torch
+    thread, nothing else running), timed per phase over ``updates`` updates."""
+    config = replace(config, run=replace(config.run, workers=1, robots_per_worker=robots_per_worker))
+    config.validate("bench train")
+    torch.set_num_threads(1)
+    worker = Worker(0, config, build_shared(config), seed=config.run.seed)
+    for _ in range(warmup_updates):
+        worker.train_once()
+    worker.timings = dict.fromkeys(PHASES, 0.0)
+    steps0 = worker.counts[_C_ENV_STEPS].item()
+    t0 = time.perf_counter()
+    for _ in range(updates):
+        worker.train_once()
+    seconds = time.perf_counter() - t0
+    phases = dict(worker.timings)
+    phases["other"] = max(0.0, seconds - sum(phases.values()))
+    env_steps = int(worker.counts[_C_ENV_STEPS].item() - steps0)
+    return TrainBreakdown(robots_per_worker, config.a3c.rollout_steps, updates, env_steps, seconds, phases)
 
 
 def _check_alive(procs: list) -> None:

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Callable
+from dataclasses import replace
+from pathlib import Path
 
 Registrar = Callable[[argparse.ArgumentParser], None]
 
@@ -71,6 +73,15 @@ def _add_train(parser: argparse.ArgumentParser) -> None:
         metavar="WxB",
         help="workers x robots per worker to measure (default: 1x1 2x1 2x16 2x64)",
     )
+    parser.add_argument(
+        "--breakdown",
+        action="store_true",
+        help="instead: where one worker's time goes per robot-step (simulator / forward / ICM / "
+        "backward / optimizer / sync), one worker in this process, for each B of --settings",
+    )
+    parser.add_argument(
+        "--updates", type=int, default=200, help="--breakdown: updates timed per setting (default 200)"
+    )
     parser.set_defaults(func=_run_train)
 
 
@@ -94,6 +105,8 @@ def _run_train(args: argparse.Namespace) -> int:
         raise ValueError(f"--warmup must be >= 0, got {args.warmup}")
     settings = [_parse_setting(s) for s in args.settings] if args.settings else DEFAULT_SETTINGS
     path = resolve_train_config(args.config)
+    if args.breakdown:
+        return _run_breakdown(path, sorted({b for _, b in settings}), args)
     print(
         f"curinav bench train: {path.name}, {args.seconds:g} s per setting after a "
         f"{args.warmup:g} s warm-up, worker processes only (no evaluator); {load_note()}",
@@ -104,6 +117,33 @@ def _run_train(args: argparse.Namespace) -> int:
         (r,) = bench_train(path, [(w, b)], seconds=args.seconds, warmup_s=args.warmup, map_name=args.map)
         print(f"  {w:>7}  {b:>4}  {r.env_steps_per_s:>12,.0f}  {r.updates_per_s:>10,.2f}", flush=True)
     print("  (env steps = robot-steps: K x B per update, as in progress.csv)")
+    return 0
+
+
+def _run_breakdown(path: Path, batches: list[int], args: argparse.Namespace) -> int:
+    from curinav_ros.bench.train_bench import bench_breakdown, load_note
+    from curinav_ros.learning.config import TrainConfig
+
+    if args.updates < 1:
+        raise ValueError(f"--updates must be >= 1, got {args.updates}")
+    config = TrainConfig.from_yaml(path)
+    if args.map is not None:
+        config = replace(config, run=replace(config.run, map=args.map))
+    print(
+        f"curinav bench train --breakdown: {path.name} (K = {config.a3c.rollout_steps}), one worker in "
+        f"this process, {args.updates} updates per B; microseconds per robot-step; {load_note()}",
+        flush=True,
+    )
+    rows = [bench_breakdown(config, b, updates=args.updates) for b in batches]
+    phases = list(rows[0].phases)
+    print("  " + "  ".join([f"{'B':>4}", f"{'steps/s':>8}", *(f"{p:>9}" for p in phases), f"{'total':>7}"]))
+    for r in rows:
+        cells = [f"{r.robots_per_worker:>4}", f"{r.env_steps / r.seconds:>8,.0f}"]
+        cells += [f"{r.us_per_step(p):>9.1f}" for p in phases]
+        cells.append(f"{1e6 * r.seconds / r.env_steps:>7.1f}")
+        print("  " + "  ".join(cells), flush=True)
+    print("  (forward: the policy during the rollout; backward: returns, the batched re-forward and its")
+    print("   backward; optimizer: the shared Adam step; sync: copying the shared weights)")
     return 0
 
 

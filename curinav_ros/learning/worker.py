@@ -9,7 +9,10 @@ steps), which gives the same gradients as keeping the graph step by step.
 from __future__ import annotations
 
 import os
+import time
 import traceback
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,6 +40,8 @@ COUNTS = (
     "intrinsic_steps",
 )
 _C = {name: i for i, name in enumerate(COUNTS)}
+# Where a worker's time goes, as `curinav bench train --breakdown` reports it.
+PHASES = ("simulator", "forward", "icm", "backward", "optimizer", "sync")
 
 
 @dataclass
@@ -113,6 +118,17 @@ class Worker:
         b = self.sim.num_robots
         self.state = self.actor_critic.initial_state(b)
         self.starts = torch.ones(b)
+        # Seconds per phase (PHASES) when profiling (`curinav bench train --breakdown`).
+        self.timings: dict[str, float] | None = None
+
+    @contextmanager
+    def _phase(self, name: str) -> Iterator[None]:
+        if self.timings is None:
+            yield
+            return
+        t0 = time.perf_counter()
+        yield
+        self.timings[name] += time.perf_counter() - t0
 
     @torch.no_grad()
     def collect(self) -> Rollout:
@@ -123,10 +139,12 @@ class Worker:
         obs, next_laser, actions, rewards = [], [], [], []
         terminated, truncated, trunc_values, starts = [], [], [], []
         for _ in range(k):
-            state = _masked(self.state, self.starts)
-            logits, _, self.state = model(self.obs, state)
-            action = torch.multinomial(F.softmax(logits, dim=1), 1).squeeze(1)
-            r = self.sim.step(action.numpy())
+            with self._phase("forward"):
+                state = _masked(self.state, self.starts)
+                logits, _, self.state = model(self.obs, state)
+                action = torch.multinomial(F.softmax(logits, dim=1), 1).squeeze(1)
+            with self._phase("simulator"):
+                r = self.sim.step(action.numpy())
             step_obs = torch.from_numpy(r.obs)
             tv = torch.zeros(b)
             if r.truncated.any():  # the step cap is not terminal: bootstrap from V(final obs)
@@ -141,7 +159,8 @@ class Worker:
             starts.append(self.starts)
             done = r.terminated | r.truncated
             if done.any():
-                self.obs = torch.from_numpy(self.sim.reset_done())
+                with self._phase("simulator"):
+                    self.obs = torch.from_numpy(self.sim.reset_done())
                 row = self.counts
                 row[_C["episodes"]] += int(done.sum())
                 row[_C["episodes_reached"]] += int(r.info["reached"].sum())
@@ -151,7 +170,8 @@ class Worker:
             self.starts = torch.from_numpy(done).float()
             if b == 1 and done[0]:
                 break  # the paper's rollout: shorter at episode end
-        bootstrap = model(self.obs, _masked(self.state, self.starts))[1]
+        with self._phase("forward"):
+            bootstrap = model(self.obs, _masked(self.state, self.starts))[1]
         return Rollout(
             obs=torch.stack(obs),
             next_laser=torch.stack(next_laser),
@@ -170,23 +190,25 @@ class Worker:
         t, b = ro.actions.shape
         rewards = ro.rewards
         if self.icm is not None:
-            inv_logits, fwd_err = self.icm(
-                ro.obs[..., : self.beams].reshape(t * b, -1),
-                ro.next_laser.reshape(t * b, -1),
-                ro.actions.reshape(-1),
+            with self._phase("icm"):
+                inv_logits, fwd_err = self.icm(
+                    ro.obs[..., : self.beams].reshape(t * b, -1),
+                    ro.next_laser.reshape(t * b, -1),
+                    ro.actions.reshape(-1),
+                )
+                r_i = intrinsic_reward(fwd_err, icm_cfg.intrinsic_clip, icm_cfg.lambda_i).reshape(t, b)
+                rewards = rewards + r_i
+                loss_icm = icm_loss(inv_logits, fwd_err, ro.actions.reshape(-1), icm_cfg.lambda_f)
+                self._apply(loss_icm, self.icm, self.shared.icm, self.shared.optim_icm, clip=None)
+        with self._phase("backward"):
+            returns = n_step_returns(
+                rewards, ro.terminated, ro.truncated, ro.truncated_values, ro.bootstrap, a3c.gamma
             )
-            r_i = intrinsic_reward(fwd_err, icm_cfg.intrinsic_clip, icm_cfg.lambda_i).reshape(t, b)
-            rewards = rewards + r_i
-            loss_icm = icm_loss(inv_logits, fwd_err, ro.actions.reshape(-1), icm_cfg.lambda_f)
-            self._apply(loss_icm, self.icm, self.shared.icm, self.shared.optim_icm, clip=None)
-        returns = n_step_returns(
-            rewards, ro.terminated, ro.truncated, ro.truncated_values, ro.bootstrap, a3c.gamma
-        )
-        logits, values, _ = self.actor_critic.unroll(ro.obs, ro.state, ro.starts)
-        loss = a3c_loss(logits, values, ro.actions, returns, a3c.beta, a3c.value_coef)
-        self._apply(
-            loss.total, self.actor_critic, self.shared.actor_critic, self.shared.optim_ac, a3c.grad_clip
-        )
+            logits, values, _ = self.actor_critic.unroll(ro.obs, ro.state, ro.starts)
+            loss = a3c_loss(logits, values, ro.actions, returns, a3c.beta, a3c.value_coef)
+            self._backward(loss.total, self.actor_critic, a3c.grad_clip)
+        with self._phase("optimizer"):
+            self._step(self.actor_critic, self.shared.actor_critic, self.shared.optim_ac)
         row = self.counts
         row[_C["env_steps"]] += t * b
         row[_C["updates"]] += 1
@@ -196,8 +218,9 @@ class Worker:
             row[_C["intrinsic_sum"]] += float(r_i.sum())
             row[_C["intrinsic_steps"]] += t * b
 
-    @staticmethod
+    @classmethod
     def _apply(
+        cls,
         loss: torch.Tensor,
         local: torch.nn.Module,
         shared: torch.nn.Module,
@@ -205,10 +228,18 @@ class Worker:
         clip: float | None,
     ) -> None:
         """Backprop on the local copy, hand its gradients to the shared model, step."""
+        cls._backward(loss, local, clip)
+        cls._step(local, shared, optimizer)
+
+    @staticmethod
+    def _backward(loss: torch.Tensor, local: torch.nn.Module, clip: float | None) -> None:
         local.zero_grad(set_to_none=True)
         loss.backward()
         if clip is not None:
             torch.nn.utils.clip_grad_norm_(local.parameters(), clip)
+
+    @staticmethod
+    def _step(local: torch.nn.Module, shared: torch.nn.Module, optimizer: torch.optim.Optimizer) -> None:
         for lp, sp in zip(local.parameters(), shared.parameters(), strict=True):
             sp.grad = lp.grad
         optimizer.step()
@@ -222,8 +253,13 @@ class Worker:
         parent = os.getppid()
         # Stop with the coordinator: also when it was killed and never set `stop`.
         while not self.shared.stop_requested() and os.getppid() == parent:
+            self.train_once()
+
+    def train_once(self) -> None:
+        """One A3C iteration: pull the shared weights, collect a rollout, push an update."""
+        with self._phase("sync"):
             self.sync()
-            self.update(self.collect())
+        self.update(self.collect())
 
 
 def worker_process(rank: int, config: TrainConfig, shared: SharedTraining, seed: int) -> None:
