@@ -98,3 +98,35 @@ def test_forward_error_is_half_mean_square():
     phi_next = icm.encoder(nxt)
     phi_hat = icm.forward_model(torch.cat([icm.encoder(laser), torch.eye(3)[a]], dim=1))
     torch.testing.assert_close(fwd, 0.5 * ((phi_hat - phi_next) ** 2).mean(dim=1))
+
+
+def gae_reference(rewards, values, bootstrap, gamma, lam, term):
+    """GAE(lam) advantages written the textbook way (deltas, then a discounted sum)."""
+    T = len(rewards)
+    nxt = [*values[1:], bootstrap]
+    adv, running = [0.0] * T, 0.0
+    for t in reversed(range(T)):
+        cont = 1.0 - term[t]
+        delta = rewards[t] + gamma * cont * nxt[t] - values[t]
+        running = delta + gamma * lam * cont * running
+        adv[t] = running
+    return adv
+
+
+@pytest.mark.parametrize("lam", [0.0, 0.5, 0.95])
+@pytest.mark.parametrize("term", [(0, 0, 0, 0), (0, 1, 0, 0), (0, 0, 0, 1)])
+def test_lambda_returns_minus_values_are_gae_advantages(lam, term):
+    rewards, values, bootstrap, gamma = [1.0, -2.0, 0.5, 3.0], [0.3, -1.0, 2.0, 0.7], 1.5, 0.9
+    got = n_step_returns(
+        col(*rewards), col(*term), col(0, 0, 0, 0), col(0, 0, 0, 0), torch.tensor([bootstrap]), gamma,
+        lam=lam, values=col(*values),
+    )  # fmt: skip
+    advantages = (got.squeeze(1) - torch.tensor(values)).tolist()
+    assert advantages == pytest.approx(gae_reference(rewards, values, bootstrap, gamma, lam, term))
+
+
+def test_lambda_one_is_the_n_step_return_whatever_the_values():
+    args = (col(1, 2, 3), col(0, 1, 0), col(0, 0, 0), col(0, 0, 0), torch.tensor([4.0]), 0.5)
+    assert torch.equal(n_step_returns(*args), n_step_returns(*args, lam=1.0, values=col(9, -9, 9)))
+    with pytest.raises(ValueError, match="values"):
+        n_step_returns(*args, lam=0.9)

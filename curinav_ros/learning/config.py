@@ -17,6 +17,8 @@ class A3CConfig:
     eps: float = 1e-8
     rollout_steps: int = 50  # K
     gamma: float = 0.99
+    # GAE lambda of the advantages and value targets; 1.0 = the paper's n-step returns
+    gae_lambda: float = 1.0
     beta: float = 0.01  # entropy coefficient (0 for A3C- and ICM)
     value_coef: float = 0.5  # total = policy + value_coef * value
     grad_clip: float = 40.0  # max grad norm, actor-critic
@@ -78,6 +80,7 @@ class TrainConfig:
             (self.a3c.lr > 0, "a3c.lr", self.a3c.lr),
             (self.a3c.rollout_steps >= 1, "a3c.rollout_steps", self.a3c.rollout_steps),
             (0 < self.a3c.gamma <= 1, "a3c.gamma", self.a3c.gamma),
+            (0 <= self.a3c.gae_lambda <= 1, "a3c.gae_lambda", self.a3c.gae_lambda),
             (self.a3c.beta >= 0, "a3c.beta", self.a3c.beta),
             (0 <= self.icm.lambda_f <= 1, "icm.lambda_f", self.icm.lambda_f),
             (self.run.workers >= 1, "run.workers", self.run.workers),

@@ -15,7 +15,7 @@ from curinav_ros.core.maps import load_map
 from curinav_ros.core.sim import NavSim
 from curinav_ros.core.task import Episode, EpisodeSampler
 from curinav_ros.learning.checkpoint import atomic_write_bytes
-from curinav_ros.learning.networks import ActorCritic
+from curinav_ros.learning.networks import ActorCritic, step_inference
 from curinav_ros.resources import maps_dir
 
 EVAL_SEED = 20180415  # the fixed test set ("300 random episodes", paper Sec. IV)
@@ -83,7 +83,6 @@ class EvalResult:
         }
 
 
-@torch.no_grad()
 def evaluate(
     model: ActorCritic,
     map_: str,
@@ -92,6 +91,13 @@ def evaluate(
     record_paths: bool = False,
 ) -> EvalResult:
     """Run every episode greedily to its end (goal, collision or the evaluation cap)."""
+    with step_inference():
+        return _evaluate(model, map_, episodes, sim_config, record_paths)
+
+
+def _evaluate(
+    model: ActorCritic, map_: str, episodes: list[Episode], sim_config: SimConfig, record_paths: bool
+) -> EvalResult:
     n = len(episodes)
     sim = NavSim(map_, num_robots=n, config=sim_config, max_steps=sim_config.task.max_steps_eval)
     for i, ep in enumerate(episodes):

@@ -18,17 +18,29 @@ def n_step_returns(
     truncated_values: torch.Tensor,
     bootstrap: torch.Tensor,
     gamma: float,
+    lam: float = 1.0,
+    values: torch.Tensor | None = None,
 ) -> torch.Tensor:
-    """G_t = R_t + gamma * next, where next is
-    0 after a terminal step, V(final obs) after a truncated step (the step cap is
-    not terminal), G_{t+1} within an episode, and V(s_T) = ``bootstrap`` after the
-    last step of the rollout. All inputs (T, B) float except bootstrap (B,)."""
+    """Lambda-returns; with ``lam`` = 1 (the paper's A3C) the n-step returns
+    G_t = R_t + gamma * next, where next is 0 after a terminal step, V(final obs)
+    after a truncated step (the step cap is not terminal), G_{t+1} within an
+    episode, and V(s_T) = ``bootstrap`` after the last step of the rollout.
+
+    With ``lam`` < 1, next within an episode is (1 - lam) V(s_{t+1}) + lam G_{t+1}
+    (``values``: V(s_t) of the rollout, (T, B)), so G_t - V(s_t) is the GAE(lam)
+    advantage (Schulman et al. 2016). All inputs (T, B) float except bootstrap (B,)."""
+    if lam != 1.0 and values is None:
+        raise ValueError("lambda-returns with lam < 1 need the rollout's values")
+    values = values.detach() if values is not None else None
     returns = torch.empty_like(rewards)
-    following = bootstrap
+    following = following_value = bootstrap
     for t in range(rewards.shape[0] - 1, -1, -1):
         cont = 1.0 - terminated[t] - truncated[t]
-        following = rewards[t] + gamma * (cont * following + truncated[t] * truncated_values[t])
+        within = following if lam == 1.0 else (1.0 - lam) * following_value + lam * following
+        following = rewards[t] + gamma * (cont * within + truncated[t] * truncated_values[t])
         returns[t] = following
+        if values is not None:
+            following_value = values[t]
     return returns
 
 

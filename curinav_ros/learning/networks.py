@@ -6,6 +6,8 @@ Observations are ``[laser (num_beams), goal (3)]`` as made by
 
 from __future__ import annotations
 
+import contextlib
+from collections.abc import Iterator
 from dataclasses import asdict, dataclass
 
 import torch
@@ -52,6 +54,28 @@ class IcmSpec:
 
     def to_dict(self) -> dict:
         return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
+
+
+def step_inference() -> contextlib.AbstractContextManager:
+    """The context for one-step forward passes (rollouts, evaluation): without
+    autograd, and without oneDNN (mkldnn), whose conv1d costs several times the
+    native kernel on these tiny inputs (`curinav bench train --breakdown`: the
+    rollout forward at B = 8 went from ~90 to ~60 us per robot-step). The
+    batched backward keeps oneDNN, which is faster there."""
+    stack = contextlib.ExitStack()
+    stack.enter_context(torch.no_grad())
+    stack.enter_context(_onednn_off())
+    return stack
+
+
+@contextlib.contextmanager
+def _onednn_off() -> Iterator[None]:
+    was = torch.backends.mkldnn.enabled
+    torch.backends.mkldnn.enabled = False
+    try:
+        yield
+    finally:
+        torch.backends.mkldnn.enabled = was
 
 
 def _conv_out(n: int, kernel: int, stride: int) -> int:

@@ -22,7 +22,7 @@ import torch.nn.functional as F
 from curinav_ros.core.sim import NavSim
 from curinav_ros.learning.config import TrainConfig
 from curinav_ros.learning.losses import a3c_loss, icm_loss, intrinsic_reward, n_step_returns
-from curinav_ros.learning.networks import ICM, ActorCritic, LstmState
+from curinav_ros.learning.networks import ICM, ActorCritic, LstmState, step_inference
 from curinav_ros.learning.processes import ignore_stop_signals
 
 # Per-worker running totals, one row per worker (one writer each, so no lock:
@@ -130,8 +130,11 @@ class Worker:
         yield
         self.timings[name] += time.perf_counter() - t0
 
-    @torch.no_grad()
     def collect(self) -> Rollout:
+        with step_inference():
+            return self._collect()
+
+    def _collect(self) -> Rollout:
         k = self.config.a3c.rollout_steps
         b = self.sim.num_robots
         model = self.actor_critic
@@ -201,10 +204,17 @@ class Worker:
                 loss_icm = icm_loss(inv_logits, fwd_err, ro.actions.reshape(-1), icm_cfg.lambda_f)
                 self._apply(loss_icm, self.icm, self.shared.icm, self.shared.optim_icm, clip=None)
         with self._phase("backward"):
-            returns = n_step_returns(
-                rewards, ro.terminated, ro.truncated, ro.truncated_values, ro.bootstrap, a3c.gamma
-            )
             logits, values, _ = self.actor_critic.unroll(ro.obs, ro.state, ro.starts)
+            returns = n_step_returns(
+                rewards,
+                ro.terminated,
+                ro.truncated,
+                ro.truncated_values,
+                ro.bootstrap,
+                a3c.gamma,
+                lam=a3c.gae_lambda,
+                values=values,
+            )
             loss = a3c_loss(logits, values, ro.actions, returns, a3c.beta, a3c.value_coef)
             self._backward(loss.total, self.actor_critic, a3c.grad_clip)
         with self._phase("optimizer"):
