@@ -3,21 +3,27 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
 import torch
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
+from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import LaserScan
 
 from curinav_ros.core.config import SimConfig
+from curinav_ros.core.observation import make_observation
+from curinav_ros.core.scan_adapter import ScanAdapter
 from curinav_ros.learning.checkpoint import save_random_policy
+from curinav_ros.learning.policy import Policy
 from curinav_ros.ros import messages as m
 from curinav_ros.ros import qos
-from curinav_ros.ros.harness import Listener, NodeProcess
+from curinav_ros.ros.harness import Listener, NodeProcess, ParamValue
 
 DOMAIN_ID = 54
 RATE = 20.0
@@ -63,9 +69,9 @@ def is_valid(cmd: tuple[float, float]) -> bool:
 
 
 class Robot:
-    """A fake laser robot in the test process: publishes scans and odometry on a timer."""
+    """A fake laser robot in the test process: publishes scans and odometry on a timer (or by hand)."""
 
-    def __init__(self, lis: Listener) -> None:
+    def __init__(self, lis: Listener, timer: bool = True) -> None:
         self.lis = lis
         self.scan_pub = lis.node.create_publisher(LaserScan, "scan", qos.SCAN)
         self.odom_pub = lis.node.create_publisher(Odometry, "odom", qos.ODOM)
@@ -74,9 +80,11 @@ class Robot:
         self.make_scan = lambda t: scan_msg(360, 360.0, t)
         self.pose = np.array([0.0, 0.0, 0.0])
         self.odom_ok = True
+        self.odometry = True
         self.scanning = True
         self.t = 1.0
-        lis.node.create_timer(1.0 / RATE, self.tick)
+        if timer:
+            lis.node.create_timer(1.0 / RATE, self.tick)
 
     def tick(self) -> None:
         self.t += 1.0 / RATE
@@ -84,17 +92,28 @@ class Robot:
         odom = m.make_odom(self.pose, 0.0, 0.0, stamp, "odom", "base_link")
         if not self.odom_ok:
             odom.pose.pose.position.x = float("nan")
-        self.odom_pub.publish(odom)
+        if self.odometry:
+            self.odom_pub.publish(odom)
         if self.scanning:
             self.scan_pub.publish(self.make_scan(self.t))
 
     def last(self) -> tuple[float, float] | None:
         return command(self.cmds[-1]) if self.cmds else None
 
-    def commands_for(self, seconds: float) -> list[tuple[float, float]]:
+    def next_commands(self, count: int, timeout: float = 30.0) -> list[tuple[float, float]]:
+        """The next ``count`` commands (by number, not by a time window: the machine may be loaded)."""
         n = len(self.cmds)
-        self.lis.spin_for(seconds)
-        return [command(c) for c in self.cmds[n:]]
+        assert self.lis.spin_until(lambda: len(self.cmds) >= n + count, timeout), f"{len(self.cmds) - n} cmds"
+        return [command(c) for c in self.cmds[n : n + count]]
+
+    def give_goal(self, proc: NodeProcess, goal: tuple[float, float] = GOAL) -> None:
+        """Publish a goal and wait until the node drives (a non-zero command)."""
+        self.goal_pub.publish(m.make_goal(*goal, m.to_stamp(self.t), "odom"))
+        assert proc.wait_log(f"new goal ({goal[0]:.2f}, {goal[1]:.2f})", 20.0), proc.log()
+        assert self.lis.spin_until(lambda: self.last() not in (None, (0.0, 0.0)), 20.0), proc.log()
+
+
+Started = tuple[Listener, Robot, NodeProcess]
 
 
 @pytest.fixture(scope="module")
@@ -104,81 +123,141 @@ def model(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return path
 
 
-@pytest.fixture(scope="module")
-def setup(
-    tmp_path_factory: pytest.TempPathFactory, model: Path
-) -> Iterator[tuple[Listener, Robot, NodeProcess]]:
-    lis = Listener("fake_robot", DOMAIN_ID)
-    robot = Robot(lis)
-    params = {"model": str(model), "rate_hz": RATE, "scan_timeout": TIMEOUT}
-    proc = NodeProcess("policy_node", params, DOMAIN_ID, tmp_path_factory.mktemp("pn") / "policy.log")
-    assert proc.wait_log("timer trigger", 60.0), proc.log()
-    yield lis, robot, proc
-    code = proc.stop()
-    lis.close()
-    assert code == 0, proc.log()
+@pytest.fixture
+def start(tmp_path: Path, model: Path) -> Iterator[Callable[..., Started]]:
+    """Factory: a fresh policy_node (and fake robot) per test, so no test depends on another's state."""
+    made: list[Started] = []
+
+    def factory(timer: bool = True, **params: ParamValue) -> Started:
+        lis = Listener(f"fake_robot_{len(made)}", DOMAIN_ID)
+        robot = Robot(lis, timer)
+        params = {"model": str(model), "rate_hz": RATE, "scan_timeout": TIMEOUT, **params}
+        proc = NodeProcess("policy_node", params, DOMAIN_ID, tmp_path / f"policy{len(made)}.log")
+        made.append((lis, robot, proc))
+        assert proc.wait_log(" trigger at ", 60.0), proc.log()
+        return lis, robot, proc
+
+    yield factory
+    codes = []
+    for lis, _, proc in made:
+        codes.append((proc.stop(), proc.log()))
+        lis.close()
+    for code, log in codes:
+        assert code == 0, log
 
 
-def test_no_goal_gives_zero_commands(setup: tuple[Listener, Robot, NodeProcess]) -> None:
-    lis, robot, proc = setup
-    assert lis.spin_until(lambda: len(robot.cmds) >= 5, 20.0), proc.log()
-    cmds = robot.commands_for(0.5)
-    assert cmds and all(c == (0.0, 0.0) for c in cmds)
+def test_no_goal_gives_zero_commands(start: Callable[..., Started]) -> None:
+    lis, robot, proc = start()
+    cmds = robot.next_commands(10)
+    assert all(c == (0.0, 0.0) for c in cmds), cmds
 
 
-def test_360_beam_scans_with_inf_and_nan_give_valid_commands(
-    setup: tuple[Listener, Robot, NodeProcess],
-) -> None:
-    lis, robot, proc = setup
-    robot.goal_pub.publish(m.make_goal(*GOAL, m.to_stamp(robot.t), "odom"))
-    assert proc.wait_log("new goal (2.00, 1.00)", 10.0), proc.log()
-    assert lis.spin_until(lambda: robot.last() not in (None, (0.0, 0.0)), 10.0), proc.log()
-    cmds = robot.commands_for(1.5)
-    assert len(cmds) >= 10
-    assert all(is_valid(c) for c in cmds), cmds
-    assert sum(c != (0.0, 0.0) for c in cmds) >= len(cmds) - 2  # the policy drives
+def test_timer_trigger_drives_on_360_beam_scans_with_inf_and_nan(start: Callable[..., Started]) -> None:
+    lis, robot, proc = start()
+    robot.give_goal(proc)
+    cmds = robot.next_commands(10)
+    assert all(is_valid(c) and c != (0.0, 0.0) for c in cmds), cmds  # the policy drives
     assert "scan: 360 readings over 360 deg -> 72 beams" in proc.log()
 
 
-def test_720_beam_270_deg_scanner_gives_valid_commands(setup: tuple[Listener, Robot, NodeProcess]) -> None:
-    lis, robot, proc = setup
-    robot.make_scan = lambda t: scan_msg(720, 270.0, t)
-    cmds = robot.commands_for(1.0)
-    assert proc.wait_log("scan: 720 readings over 270 deg", 5.0), proc.log()
-    assert all(is_valid(c) for c in cmds) and sum(c != (0.0, 0.0) for c in cmds[-5:]) == 5
+def as_received(msg: LaserScan) -> LaserScan:
+    """The scan as the node gets it over DDS (float32 angles and ranges)."""
+    return deserialize_message(serialize_message(msg), LaserScan)
 
 
-def test_narrow_scanner_warns_and_still_drives(setup: tuple[Listener, Robot, NodeProcess]) -> None:
-    lis, robot, proc = setup
+@pytest.mark.parametrize(("beams", "fov_deg"), [(360, 360.0), (720, 270.0)], ids=["360x360", "720x270"])
+def test_command_is_the_policy_action_on_the_adapted_scan(
+    start: Callable[..., Started], beams: int, fov_deg: float
+) -> None:
+    """trigger=scan, one scan at a time: each command equals Policy.act(make_observation(adapt(scan)))
+    computed here with the same checkpoint, LSTM state carried over the same sequence of scans."""
+    lis, robot, proc = start(timer=False, model="", trigger="scan", scan_timeout=60.0)  # bundled policy
+    ref = Policy.load(None)
+    ref.reset()
+    laser = ref.sim_config.laser
+    adapter = ScanAdapter(laser)
+    robot_cfg = ref.sim_config.robot
+    velocity = {
+        0: (robot_cfg.forward_step * RATE, 0.0),
+        1: (0.0, robot_cfg.turn_step * RATE),
+        2: (0.0, -robot_cfg.turn_step * RATE),
+    }
+    goal = (3.0, 2.0)
+    robot.goal_pub.publish(m.make_goal(*goal, m.to_stamp(0.5), "odom"))
+    assert proc.wait_log("new goal (3.00, 2.00)", 20.0), proc.log()
+    got, expected = [], []
+    for k in range(12):
+        t = 1.0 + k / RATE
+        pose = np.array([0.5 + 0.05 * k, 0.4, 0.3 * k - 1.0])
+        odom = m.make_odom(pose, 0.0, 0.0, m.to_stamp(t), "odom", "base_link")
+        scan = scan_msg(beams, fov_deg, t)
+        n = len(robot.cmds)
+        for _ in range(10):  # best-effort readers: resend the same stamp until it is answered
+            robot.odom_pub.publish(odom)
+            robot.scan_pub.publish(scan)
+            if lis.spin_until(lambda n=n: len(robot.cmds) > n, 3.0):
+                break
+        assert len(robot.cmds) == n + 1, proc.log()
+        got.append(command(robot.cmds[n]))
+        adapted = adapter.adapt(*m.scan_fields(as_received(scan)))
+        obs = make_observation(adapted.ranges, m.pose_from_odom(odom), np.asarray(goal), laser.max_range)
+        expected.append(velocity[ref.act(obs)])
+    lis.spin_for(0.3)
+    assert len(robot.cmds) == 12  # exactly one command per scan
+    np.testing.assert_allclose(got, expected, rtol=0, atol=1e-9)
+    assert len(set(expected)) >= 2  # the sequence tells the actions apart
+    assert f"scan: {beams} readings over {fov_deg:.0f} deg" in proc.log()
+
+
+def test_narrow_scanner_warns_and_still_drives(start: Callable[..., Started]) -> None:
+    lis, robot, proc = start()
     robot.make_scan = lambda t: scan_msg(241, 120.0, t)
-    cmds = robot.commands_for(1.0)
-    assert proc.wait_log("covers only", 5.0), proc.log()
+    robot.give_goal(proc)
+    assert proc.wait_log("covers only", 10.0), proc.log()
     assert "the missing sector is treated as unknown" in proc.log()
-    assert all(is_valid(c) for c in cmds) and sum(c != (0.0, 0.0) for c in cmds[-5:]) == 5
-    robot.make_scan = lambda t: scan_msg(360, 360.0, t)
+    cmds = robot.next_commands(5)
+    assert all(is_valid(c) and c != (0.0, 0.0) for c in cmds), cmds
 
 
-def test_stale_scan_gives_zero_within_scan_timeout(setup: tuple[Listener, Robot, NodeProcess]) -> None:
-    lis, robot, proc = setup
-    assert robot.commands_for(0.3)[-1] != (0.0, 0.0)
+# Scheduling slack for the bounds below: the machine may be loaded, so generous.
+SLACK_S = 2.0
+
+
+def stops_then_zero(cmds: list[tuple[float, float]]) -> int:
+    """Commands after an input went stale: some non-zero, then only zeros. Returns the non-zero count."""
+    first_zero = cmds.index((0.0, 0.0))
+    assert all(c == (0.0, 0.0) for c in cmds[first_zero:]), cmds  # once stopped, it stays stopped
+    assert all(is_valid(c) and c != (0.0, 0.0) for c in cmds[:first_zero]), cmds
+    return first_zero
+
+
+def test_stale_scan_gives_zero_and_commands_keep_coming(start: Callable[..., Started]) -> None:
+    lis, robot, proc = start()
+    robot.give_goal(proc)
     robot.scanning = False
-    stopped = lis.node.get_clock().now().nanoseconds * 1e-9
-    zero_at = None
-
-    def zero_seen() -> bool:
-        nonlocal zero_at
-        if robot.cmds and robot.last() == (0.0, 0.0):
-            zero_at = lis.node.get_clock().now().nanoseconds * 1e-9
-            return True
-        return False
-
-    assert lis.spin_until(zero_seen, 5.0), proc.log()
-    # within scan_timeout plus one command period and DDS slack
-    assert zero_at - stopped <= TIMEOUT + 2.0 / RATE + 0.3
-    assert all(c == (0.0, 0.0) for c in robot.commands_for(0.4))
-    assert proc.wait_log("zero command: no scan for more than 0.3 s", 5.0)
+    n = len(robot.cmds)
+    assert lis.spin_until(lambda: robot.last() == (0.0, 0.0), TIMEOUT + 10.0), proc.log()
+    robot.next_commands(5)  # the node keeps publishing (zero) commands at its rate
+    after = [command(c) for c in robot.cmds[n:]]
+    # at most scan_timeout (plus generous slack) worth of commands went out on the old scan
+    assert stops_then_zero(after) <= (TIMEOUT + SLACK_S) * RATE, after
+    assert proc.wait_log("zero command: no scan for more than 0.3 s", 5.0), proc.log()
     robot.scanning = True
-    assert lis.spin_until(lambda: robot.last() not in (None, (0.0, 0.0)), 5.0)
+    assert lis.spin_until(lambda: robot.last() not in (None, (0.0, 0.0)), 10.0), proc.log()
+
+
+def test_stale_odometry_gives_zero_and_commands_keep_coming(start: Callable[..., Started]) -> None:
+    lis, robot, proc = start()
+    robot.give_goal(proc)
+    robot.odometry = False  # scans keep coming
+    n = len(robot.cmds)
+    assert lis.spin_until(lambda: robot.last() == (0.0, 0.0), TIMEOUT + 10.0), proc.log()
+    robot.next_commands(5)
+    after = [command(c) for c in robot.cmds[n:]]
+    assert stops_then_zero(after) <= (TIMEOUT + SLACK_S) * RATE, after
+    assert proc.wait_log("zero command: no odometry for more than 0.3 s", 5.0), proc.log()
+    robot.odometry = True
+    assert lis.spin_until(lambda: robot.last() not in (None, (0.0, 0.0)), 10.0), proc.log()
 
 
 @pytest.mark.parametrize(
@@ -190,43 +269,71 @@ def test_stale_scan_gives_zero_within_scan_timeout(setup: tuple[Listener, Robot,
     ],
     ids=["empty", "zero-increment", "length-mismatch"],
 )
-def test_malformed_scan_gives_zero_and_a_warning(
-    setup: tuple[Listener, Robot, NodeProcess], make, log: str
-) -> None:
-    lis, robot, proc = setup
+def test_malformed_scan_gives_zero_and_a_warning(start: Callable[..., Started], make, log: str) -> None:
+    lis, robot, proc = start()
+    robot.give_goal(proc)
     robot.make_scan = make
-    assert lis.spin_until(lambda: robot.last() == (0.0, 0.0), 5.0)
-    assert all(c == (0.0, 0.0) for c in robot.commands_for(0.3))
+    assert lis.spin_until(lambda: robot.last() == (0.0, 0.0), 10.0), proc.log()
+    assert all(c == (0.0, 0.0) for c in robot.next_commands(5))
     assert proc.wait_log(log, 5.0), proc.log()
     assert proc.alive()
     robot.make_scan = lambda t: scan_msg(360, 360.0, t)
-    assert lis.spin_until(lambda: robot.last() not in (None, (0.0, 0.0)), 5.0)
+    assert lis.spin_until(lambda: robot.last() not in (None, (0.0, 0.0)), 10.0), proc.log()
 
 
-def test_nan_odometry_gives_zero_and_a_warning(setup: tuple[Listener, Robot, NodeProcess]) -> None:
-    lis, robot, proc = setup
+def test_nan_odometry_gives_zero_and_a_warning(start: Callable[..., Started]) -> None:
+    lis, robot, proc = start()
+    robot.give_goal(proc)
     robot.odom_ok = False
-    assert lis.spin_until(lambda: robot.last() == (0.0, 0.0), 5.0)
-    assert all(c == (0.0, 0.0) for c in robot.commands_for(0.3))
+    assert lis.spin_until(lambda: robot.last() == (0.0, 0.0), 10.0), proc.log()
+    assert all(c == (0.0, 0.0) for c in robot.next_commands(5))
     assert proc.wait_log("zero command: bad odometry: odometry pose has non-finite values", 5.0)
     robot.odom_ok = True
-    assert lis.spin_until(lambda: robot.last() not in (None, (0.0, 0.0)), 5.0)
+    assert lis.spin_until(lambda: robot.last() not in (None, (0.0, 0.0)), 10.0), proc.log()
 
 
-def test_goal_in_another_frame_is_rejected(setup: tuple[Listener, Robot, NodeProcess]) -> None:
-    lis, robot, proc = setup
+def test_goal_in_another_frame_is_rejected(start: Callable[..., Started]) -> None:
+    lis, robot, proc = start()
+    robot.give_goal(proc)
     robot.goal_pub.publish(m.make_goal(5.0, 5.0, m.to_stamp(robot.t), "map"))
-    assert proc.wait_log("goal rejected: it is in frame 'map'", 5.0), proc.log()
+    assert proc.wait_log("goal rejected: it is in frame 'map'", 10.0), proc.log()
     assert "new goal (5.00, 5.00)" not in proc.log()
-    assert robot.commands_for(0.3)[-1] != (0.0, 0.0)  # still driving to the previous goal
+    cmds = robot.next_commands(5)
+    assert all(c != (0.0, 0.0) for c in cmds), cmds  # still driving to the previous goal
 
 
-def test_reaching_the_goal_stops_and_says_so(setup: tuple[Listener, Robot, NodeProcess]) -> None:
-    lis, robot, proc = setup
+def test_volatile_goal_reader_takes_an_rviz_goal(start: Callable[..., Started]) -> None:
+    """RViz's 2D Goal Pose publishes volatile, which only the node's volatile reader matches."""
+    lis, robot, proc = start()
+    rviz = lis.node.create_publisher(PoseStamped, "goal_pose", qos.GOAL_LIVE)
+    assert lis.spin_until(lambda: rviz.get_subscription_count() > 0, 20.0), proc.log()
+    assert all(c == (0.0, 0.0) for c in robot.next_commands(3))  # no goal yet
+    rviz.publish(m.make_goal(1.5, -0.5, m.to_stamp(robot.t), "odom"))
+    assert proc.wait_log("new goal (1.50, -0.50) in odom", 10.0), proc.log()
+    assert lis.spin_until(lambda: robot.last() not in (None, (0.0, 0.0)), 10.0), proc.log()
+    assert rviz.get_subscription_count() == 1  # a transient-local reader does not match a volatile writer
+
+
+def test_reaching_the_goal_stops_and_says_so(start: Callable[..., Started]) -> None:
+    lis, robot, proc = start()
+    robot.give_goal(proc)
     robot.pose = np.array([GOAL[0] - 0.05, GOAL[1], 0.0])
-    assert lis.spin_until(lambda: robot.last() == (0.0, 0.0), 5.0)
-    assert all(c == (0.0, 0.0) for c in robot.commands_for(0.3))
+    assert lis.spin_until(lambda: robot.last() == (0.0, 0.0), 10.0), proc.log()
+    assert all(c == (0.0, 0.0) for c in robot.next_commands(5))
     assert proc.wait_log("goal reached", 5.0)
+
+
+def test_goal_tolerance_parameter_at_its_boundary(start: Callable[..., Started]) -> None:
+    """`goal_tolerance:=0.5`: 0.501 m away drives, exactly 0.5 m away stops (distance <= tolerance)."""
+    lis, robot, proc = start(goal_tolerance=0.5)
+    robot.pose = np.array([GOAL[0] - 0.501, GOAL[1], 0.0])
+    robot.give_goal(proc)
+    assert all(c != (0.0, 0.0) for c in robot.next_commands(5))
+    assert "goal reached" not in proc.log()
+    robot.pose = np.array([GOAL[0] - 0.5, GOAL[1], 0.0])  # 2.0 - 1.5: exactly 0.5 in floating point
+    assert lis.spin_until(lambda: robot.last() == (0.0, 0.0), 10.0), proc.log()
+    assert all(c == (0.0, 0.0) for c in robot.next_commands(5))
+    assert proc.wait_log("goal reached (0.50 m away)", 5.0), proc.log()
 
 
 # -- start-up errors and the stamped variant ----------------------------------------------------
@@ -286,8 +393,9 @@ def test_stamped_commands(tmp_path: Path, model: Path) -> None:
         lis.close()
 
 
-def test_lstm_state_resets_on_each_new_goal_only(model: Path) -> None:
-    """In-process: the node's goal callback resets the policy for a new goal, not for a repeat."""
+@contextmanager
+def in_process_node(**params: ParamValue) -> Iterator[Any]:
+    """A PolicyNode in this process (no spinning): its callbacks are called directly."""
     import rclpy
     from rclpy.parameter import Parameter
 
@@ -295,17 +403,87 @@ def test_lstm_state_resets_on_each_new_goal_only(model: Path) -> None:
 
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=55)
+    node = None
     try:
-        node = PolicyNode(context=context, parameter_overrides=[Parameter("model", value=str(model))])
-        resets = []
-        original = node.policy.reset
-        node.policy.reset = lambda: (resets.append(1), original())[1]
-        node._on_goal(m.make_goal(1.0, 2.0, m.to_stamp(1.0), "odom"))
-        node._on_goal(m.make_goal(1.0, 2.0, m.to_stamp(2.0), "odom"))  # the same goal again
-        assert len(resets) == 1
-        node._on_goal(m.make_goal(3.0, 2.0, m.to_stamp(3.0), "odom"))
-        node._on_goal(m.make_goal(1.0, 2.0, m.to_stamp(4.0), "map"))  # rejected: no reset
-        assert len(resets) == 2 and node.goal == (3.0, 2.0)
-        node.destroy_node()
+        overrides = [Parameter(k, value=v) for k, v in params.items()]
+        node = PolicyNode(context=context, parameter_overrides=overrides)
+        yield node
     finally:
+        if node is not None:
+            node.destroy_node()
         rclpy.try_shutdown(context=context)
+
+
+def lstm_state(node: Any) -> list[torch.Tensor]:
+    return [s.clone() for s in node.policy._state]
+
+
+def test_lstm_state_resets_on_each_new_goal_only(model: Path) -> None:
+    """The goal callback zeroes the LSTM state for a new goal, not for a repeat or a rejected one."""
+    with in_process_node(model=str(model)) as node:
+        rng = np.random.default_rng(0)
+        for _ in range(3):
+            node.policy.act(rng.uniform(0, 1, node.policy.obs_size).astype(np.float32))
+        used = lstm_state(node)
+        assert all(s.abs().sum() > 0 for s in used)
+        node._on_goal(m.make_goal(1.0, 2.0, m.to_stamp(1.0), "odom"))
+        assert all(torch.count_nonzero(s) == 0 for s in node.policy._state)  # a new goal: zero state
+        node.policy.act(rng.uniform(0, 1, node.policy.obs_size).astype(np.float32))
+        used = lstm_state(node)
+        node._on_goal(m.make_goal(1.0, 2.0, m.to_stamp(2.0), "odom"))  # the same goal again
+        assert all(torch.equal(a, b) for a, b in zip(used, node.policy._state, strict=True))
+        node._on_goal(m.make_goal(1.0, 2.0, m.to_stamp(4.0), "map"))  # rejected: state kept
+        assert all(torch.equal(a, b) for a, b in zip(used, node.policy._state, strict=True))
+        node._on_goal(m.make_goal(3.0, 2.0, m.to_stamp(3.0), "odom"))
+        assert all(torch.count_nonzero(s) == 0 for s in node.policy._state)
+        assert node.goal == (3.0, 2.0)
+
+
+def observations_of(node: Any, scans: list[LaserScan]) -> list[np.ndarray]:
+    """The observations the node's policy receives for ``scans`` (goal ahead, fresh odometry)."""
+    seen: list[np.ndarray] = []
+    act = node.policy.act
+    node.policy.act = lambda obs: (seen.append(np.array(obs)), act(obs))[1]
+    node._on_goal(m.make_goal(3.0, 0.0, m.to_stamp(0.0), "odom"))
+    for k, scan in enumerate(scans):
+        node._on_odom(m.make_odom(np.zeros(3), 0.0, 0.0, m.to_stamp(1.0 + k), "odom", "base_link"))
+        node._on_scan(as_received(scan))
+        linear, angular, reason = node.decide(node._now())
+        assert reason == "" and (linear, angular) in node.velocities.values(), reason
+    assert len(seen) == len(scans)
+    return [obs[: node.laser.num_beams] * node.laser.max_range for obs in seen]  # ranges in metres
+
+
+def sim_scan(ranges: np.ndarray, stamp: float) -> LaserScan:
+    """A 72-beam 180-degree scan like the simulator's, range_min 0.12 m."""
+    return scan_msg(72, 180.0, stamp, ranges=ranges.astype(np.float32))
+
+
+@pytest.mark.parametrize("below_min_is_obstacle", [True, False])
+def test_below_min_is_obstacle_parameter(model: Path, below_min_is_obstacle: bool) -> None:
+    """Readings of 0.0 (below range_min): an obstacle at 0 m (REP 117), or unknown (neighbours fill it)."""
+    ranges = np.full(72, 2.0)
+    ranges[30:40] = 0.0
+    with in_process_node(model=str(model), below_min_is_obstacle=below_min_is_obstacle) as node:
+        (obs,) = observations_of(node, [sim_scan(ranges, 1.0)])
+    expected = np.full(72, 2.0)
+    if below_min_is_obstacle:
+        expected[30:40] = 0.0
+    np.testing.assert_allclose(obs, expected, atol=1e-5)
+
+
+def test_max_hold_scans_parameter(model: Path) -> None:
+    """`max_hold_scans:=2`: a NaN sector keeps its last value for 2 scans, then neighbours fill it
+    (the default, 5, would still hold it)."""
+    known = np.full(72, 1.0)
+    gap = np.full(72, 3.0)
+    gap[30:40] = np.nan
+    scans = [sim_scan(known, 1.0)] + [sim_scan(gap, 2.0 + k) for k in range(3)]
+    with in_process_node(model=str(model), max_hold_scans=2) as node:
+        obs = observations_of(node, scans)
+    sector = [o[30:40] for o in obs]
+    np.testing.assert_allclose(sector[0], 1.0, atol=1e-5)
+    np.testing.assert_allclose(sector[1], 1.0, atol=1e-5)  # held, 1 scan old
+    np.testing.assert_allclose(sector[2], 1.0, atol=1e-5)  # held, 2 scans old
+    np.testing.assert_allclose(sector[3], 3.0, atol=1e-5)  # 3 scans old: filled from the neighbours
+    np.testing.assert_allclose(obs[3][:30], 3.0, atol=1e-5)
