@@ -19,6 +19,7 @@ COMMAND_MODULES = [
     "curinav_ros.cli.map_cmd",
     "curinav_ros.cli.bench_cmd",
     "curinav_ros.cli.train_cmd",
+    "curinav_ros.cli.reproduce_cmd",
     "curinav_ros.cli.episodes_cmd",
     "curinav_ros.cli.evaluate_cmd",
     "curinav_ros.cli.plot_cmd",

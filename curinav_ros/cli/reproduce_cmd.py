@@ -1,0 +1,72 @@
+"""`curinav reproduce`: every (variant, seed) of the paper's Table I, one resumable campaign."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from curinav_ros.cli.train_cmd import DEFAULT_CONFIG, resolve_train_config
+
+DEFAULT_BUDGET = 10_000_000  # env steps per run
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser(
+        "reproduce",
+        help="train and evaluate every variant of the paper's Table I over seeds (resumable)",
+        description="Runs every (variant, seed) pair one at a time with the same fast settings and "
+        "env-step budget (only entropy beta, ICM and LSTM differ, as in the paper), evaluates each "
+        "run's best model on the map1-map4 test sets, publishes the model, its evaluation JSON and "
+        "the run's config/progress under --results, then writes table1.md, table2.md and fig4.png "
+        "there. Finished pairs are skipped and an interrupted run resumes: stop it any time "
+        "(Ctrl-C, SIGTERM, timeout) and run the same command again.",
+    )
+    p.add_argument(
+        "--out", type=Path, default=Path("runs/paper"), help="run directories (default %(default)s)"
+    )
+    p.add_argument(
+        "--results", type=Path, default=Path("docs/results"), help="published files (default %(default)s)"
+    )
+    p.add_argument("--variants", nargs="+", default=None, help="default: all eight of Table I")
+    p.add_argument("--seeds", nargs="+", type=int, default=[1, 2, 3], help="default: 1 2 3")
+    p.add_argument(
+        "--budget-env-steps", type=int, default=DEFAULT_BUDGET, help="env steps per run (default %(default)s)"
+    )
+    p.add_argument(
+        "--config",
+        default=DEFAULT_CONFIG,
+        help="the shared fast settings: variant name or YAML (default %(default)s)",
+    )
+    p.add_argument("--episodes", type=int, default=300, help="test episodes per map (default %(default)s)")
+    p.add_argument("--tables-only", action="store_true", help="only rewrite the tables from --results")
+    p.add_argument("--quiet", action="store_true", help="no training progress lines")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from curinav_ros.learning.config import TrainConfig
+    from curinav_ros.learning.reproduce import PAPER_VARIANTS, Campaign, variant_config, write_tables
+
+    if args.tables_only:
+        for path in write_tables(args.results):
+            print(f"wrote {path}")
+        return 0
+    if args.budget_env_steps < 1:
+        raise ValueError(f"--budget-env-steps must be >= 1, got {args.budget_env_steps}")
+    if args.episodes < 1:
+        raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
+    base = TrainConfig.from_yaml(resolve_train_config(args.config))
+    variants = args.variants or PAPER_VARIANTS
+    for v in variants:  # every name checked before hours of training start
+        variant_config(v, base, 1, args.budget_env_steps).validate(f"--variants {v}")
+    campaign = Campaign(
+        out=args.out,
+        results=args.results,
+        variants=variants,
+        seeds=args.seeds,
+        budget_env_steps=args.budget_env_steps,
+        base=base,
+        episodes=args.episodes,
+        progress=not args.quiet,
+    )
+    return campaign.run()

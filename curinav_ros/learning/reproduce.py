@@ -1,0 +1,279 @@
+"""`curinav reproduce`: the paper's Table I / II and Fig. 4 as one resumable campaign.
+
+Every (variant, seed) pair trains with the same fast settings and env-step
+budget; only what the paper varies differs between variants (entropy beta,
+ICM on/off, LSTM on/off, read from ``config/train/VARIANT.yaml``). Runs go one
+at a time into ``OUT/VARIANT_sSEED``. A pair is finished when its evaluation
+JSON is published; a finished pair is skipped, an interrupted one resumes from
+its checkpoint (a stop signal saves one, see processes.py).
+
+Published per pair, under the results directory (docs/results by default):
+``models/VARIANT_sSEED.pt`` (best validation weights, no optimizer state),
+``models/VARIANT_sSEED_eval.json`` (the test sets of map1-map4, as
+``curinav evaluate`` writes it), ``paper_runs/VARIANT_sSEED/{config.yaml,
+progress.csv}``. From those files alone ``write_tables`` makes table1.md,
+table2.md and fig4.png, so the tables can be regenerated from what is committed.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import statistics
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+from curinav_ros.core.config import ConfigError, read_yaml
+from curinav_ros.learning.checkpoint import (
+    atomic_write_bytes,
+    build_models,
+    load_checkpoint,
+    save_checkpoint,
+)
+from curinav_ros.learning.config import TrainConfig
+from curinav_ros.learning.plots import plot_curves
+from curinav_ros.learning.report import evaluate_checkpoint
+from curinav_ros.learning.trainer import BEST, CHECKPOINT, Trainer
+from curinav_ros.resources import config_dir
+
+# Table I of the paper, in its order.
+PAPER_VARIANTS = [
+    "a3c_minus",
+    "entropy",
+    "icm",
+    "icm_entropy",
+    "a3c_minus_nolstm",
+    "entropy_nolstm",
+    "icm_nolstm",
+    "icm_entropy_nolstm",
+]
+TEST_MAPS = ["map1", "map2", "map3", "map4"]
+# Two-sided 95 % Student-t quantiles by degrees of freedom, for CIs over a few seeds.
+T_975 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262}
+
+
+def variant_config(variant: str, base: TrainConfig, seed: int, budget_env_steps: int) -> TrainConfig:
+    """``base`` (the fast settings) with the paper's per-variant switches of
+    ``config/train/VARIANT.yaml``: entropy beta, ICM on/off, LSTM on/off."""
+    path = config_dir() / "train" / f"{variant}.yaml"
+    if variant not in PAPER_VARIANTS or not path.is_file():
+        raise ConfigError(f"unknown variant '{variant}': expected one of {', '.join(PAPER_VARIANTS)}")
+    paper = TrainConfig.from_yaml(path)
+    return replace(
+        base,
+        variant=variant,
+        network=replace(base.network, use_lstm=paper.network.use_lstm),
+        a3c=replace(base.a3c, beta=paper.a3c.beta),
+        icm=replace(base.icm, enabled=paper.icm.enabled),
+        # one budget for all: no early stop, no wall-time limit
+        run=replace(
+            base.run, seed=seed, total_env_steps=budget_env_steps, stop_at_success=1.01, max_wall_s=0.0
+        ),
+    )
+
+
+def run_name(variant: str, seed: int) -> str:
+    return f"{variant}_s{seed}"
+
+
+@dataclass
+class Campaign:
+    out: Path  # run directories
+    results: Path  # published models, evaluations, run evidence, tables
+    variants: list[str]
+    seeds: list[int]
+    budget_env_steps: int
+    base: TrainConfig
+    episodes: int = 300
+    progress: bool = True
+    say: Callable[[str], None] = print
+
+    def run(self) -> int:
+        """Train, evaluate and publish every pair not yet published, then write the
+        tables. Returns 0, or the exit status of an interrupted run (resume by
+        running the same command again)."""
+        for variant in self.variants:
+            for seed in self.seeds:
+                name = run_name(variant, seed)
+                if self.eval_json(name).is_file():
+                    self.say(f"{name}: published, skipped")
+                    continue
+                status = self._train(variant, seed)
+                if status != 0:
+                    self.say(f"{name}: stopped (exit status {status}); run the same command to resume")
+                    return status
+                self._publish(name)
+        for path in write_tables(self.results):
+            self.say(f"wrote {path}")
+        return 0
+
+    def eval_json(self, name: str) -> Path:
+        return self.results / "models" / f"{name}_eval.json"
+
+    def _train(self, variant: str, seed: int) -> int:
+        run_dir = self.out / run_name(variant, seed)
+        ckpt = run_dir / CHECKPOINT
+        if ckpt.is_file():
+            done = load_checkpoint(ckpt)["counters"].get("env_steps", 0)
+            if done >= self.budget_env_steps:
+                return 0  # trained to the budget; only the publishing was cut short
+            self.say(f"{run_dir.name}: resuming at {int(done):,} env steps")
+            trainer = Trainer(TrainConfig(), run_dir, resume=True, total_env_steps=self.budget_env_steps)
+        else:
+            # No checkpoint: nothing of a previous start survives (a start always ends
+            # with one), so files a killed start left must not mix with the new run.
+            for stale in ("progress.csv", BEST, "run.log", "config.yaml"):
+                (run_dir / stale).unlink(missing_ok=True)
+            self.say(f"{run_dir.name}: training {self.budget_env_steps:,} env steps")
+            config = variant_config(variant, self.base, seed, self.budget_env_steps)
+            trainer = Trainer(config, run_dir)
+        return trainer.run(progress=self.progress)
+
+    def _publish(self, name: str) -> None:
+        """Weights-only best model, its evaluation, the run's config and progress.
+        The JSON is written last: it marks the pair as finished."""
+        run_dir = self.out / name
+        best = load_checkpoint(run_dir / BEST)
+        actor_critic, _ = build_models(best)
+        model = self.results / "models" / f"{name}.pt"
+        save_checkpoint(
+            model,
+            actor_critic=actor_critic,
+            icm=None,
+            config=best["train_config_obj"],
+            counters=best["counters"],
+        )
+        evidence = self.results / "paper_runs" / name
+        for file in ("config.yaml", "progress.csv"):
+            data = (run_dir / file).read_bytes()
+            atomic_write_bytes(evidence / file, lambda f, data=data: f.write(data))
+        report = evaluate_checkpoint(model, TEST_MAPS, episodes=self.episodes)
+        text = json.dumps(report.to_dict(), indent=2) + "\n"
+        atomic_write_bytes(self.eval_json(name), lambda f: f.write(text.encode()))
+        row = report.rows[0]
+        self.say(f"{name}: published; map1 test success {row['success_pct']:.1f} %")
+
+
+# -- tables and figure from the published files ----------------------------------------------
+def mean_ci(values: list[float]) -> tuple[float, float]:
+    """Mean and the half-width of its 95 % Student-t confidence interval (NaN for one value)."""
+    values = [v for v in values if v is not None and not math.isnan(v)]
+    if not values:
+        return math.nan, math.nan
+    mean = statistics.fmean(values)
+    if len(values) < 2:
+        return mean, math.nan
+    t = T_975.get(len(values) - 1, 1.96)
+    return mean, t * statistics.stdev(values) / math.sqrt(len(values))
+
+
+def _fmt(mean: float, half: float, digits: int = 1) -> str:
+    if math.isnan(mean):
+        return "–"
+    return f"{mean:.{digits}f}" if math.isnan(half) else f"{mean:.{digits}f} ± {half:.{digits}f}"
+
+
+def _paper(value: float | None, digits: int = 1) -> str:
+    return "–" if value is None else f"{value:.{digits}f}"
+
+
+def published_runs(results: Path) -> dict[str, list[dict]]:
+    """variant -> the evaluation JSONs of its seeds (sorted by name), from models/."""
+    groups: dict[str, list[dict]] = {}
+    for path in sorted((results / "models").glob("*_s*_eval.json")):
+        doc = json.loads(path.read_text())
+        variant = path.name.rsplit("_s", 1)[0]
+        doc["_name"] = path.name[: -len("_eval.json")]
+        groups.setdefault(variant, []).append(doc)
+    return dict(sorted(groups.items(), key=lambda kv: _order(kv[0])))
+
+
+def _order(variant: str) -> int:
+    return PAPER_VARIANTS.index(variant) if variant in PAPER_VARIANTS else len(PAPER_VARIANTS)
+
+
+def _map_row(doc: dict, map_name: str) -> dict:
+    for row in doc["maps"]:
+        if row["map"] == map_name:
+            return row
+    raise ValueError(f"{doc['_name']}_eval.json: no row for {map_name}")
+
+
+def first_reaching(progress: Path, threshold: float) -> tuple[float, float]:
+    """(env steps, wall seconds) of the first evaluation with success >= threshold."""
+    with progress.open(newline="") as f:
+        for row in csv.DictReader(f):
+            if float(row["success_ratio"]) >= threshold:
+                return float(row["env_steps"]), float(row["wall_seconds"])
+    return math.nan, math.nan
+
+
+def write_tables(results: Path) -> list[Path]:
+    """table1.md, table2.md and fig4.png from the published files under ``results``."""
+    groups = published_runs(results)
+    if not groups:
+        raise FileNotFoundError(f"{results / 'models'}: no published runs (*_sSEED_eval.json)")
+    paper = read_yaml(config_dir() / "paper_results.yaml")
+    paths = [
+        _write(results / "table1.md", _table1(groups, paper["table1"], results)),
+        _write(results / "table2.md", _table2(groups, paper["table2"])),
+    ]
+    run_dirs = [results / "paper_runs" / doc["_name"] for docs in groups.values() for doc in docs]
+    paths.append(plot_curves([d for d in run_dirs if (d / "progress.csv").is_file()], results / "fig4.png"))
+    return paths
+
+
+def _write(path: Path, text: str) -> Path:
+    atomic_write_bytes(path, lambda f: f.write(text.encode()))
+    return path
+
+
+def _table1(groups: dict[str, list[dict]], paper: dict, results: Path) -> str:
+    lines = [
+        "| Variant | Seeds | Success (%) | Steps, all | Steps, successful | Paper success (%) "
+        "| Paper steps | First val. ≥ 98 %: median s (env steps) |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for variant, docs in groups.items():
+        rows = [_map_row(d, "map1") for d in docs]
+        success = mean_ci([r["success_pct"] for r in rows])
+        steps = mean_ci([r["steps_mean"] for r in rows])
+        steps_ok = mean_ci([r["steps_success_mean"] for r in rows])
+        reach = [first_reaching(results / "paper_runs" / d["_name"] / "progress.csv", 0.98) for d in docs]
+        reached = sorted(reach, key=lambda r: r[1] if not math.isnan(r[1]) else math.inf)
+        times = [r for r in reached if not math.isnan(r[1])]
+        if len(times) * 2 > len(reach):  # a median exists among the seeds that got there
+            steps_at, secs = reached[(len(reach) - 1) // 2]
+            first = f"{secs:.0f} ({steps_at / 1e6:.1f} M)"
+        else:
+            first = f"not reached by {len(reach) - len(times)} of {len(reach)}"
+        ref = paper.get(variant, {})
+        paper_steps = (
+            f"{ref['steps_mean']:.1f} ± {ref['steps_std']:.1f}" if ref.get("steps_mean") is not None else "–"
+        )
+        lines.append(
+            f"| {variant} | {len(docs)} | {_fmt(*success)} | {_fmt(*steps)} | {_fmt(*steps_ok)} "
+            f"| {_paper(ref.get('success'))} | {paper_steps} | {first} |"
+        )
+    return (
+        "Map1 test set (300 fixed episodes, greedy, 400-step cap): mean ± 95 % CI "
+        "(Student t) over seeds of each run's best-validation model.\n\n" + "\n".join(lines) + "\n"
+    )
+
+
+def _table2(groups: dict[str, list[dict]], paper: dict) -> str:
+    maps = TEST_MAPS[1:]
+    head = " | ".join(f"{m} success (%) | paper {m}" for m in maps)
+    lines = [f"| Variant | Seeds | {head} |", "|---|---:|" + "---:|" * (2 * len(maps))]
+    for variant, docs in groups.items():
+        cells = []
+        for m in maps:
+            cells.append(_fmt(*mean_ci([_map_row(d, m)["success_pct"] for d in docs])))
+            cells.append(_paper(paper.get(variant, {}).get(m)))
+        lines.append(f"| {variant} | {len(docs)} | " + " | ".join(cells) + " |")
+    return (
+        "Trained on map1, tested on the unseen maps (300 fixed episodes each): mean ± 95 % CI "
+        "(Student t) over seeds.\n\n" + "\n".join(lines) + "\n"
+    )
