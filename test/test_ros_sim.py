@@ -4,12 +4,16 @@ from __future__ import annotations
 
 import json
 import math
+import select
+import signal
+import subprocess
+import sys
 from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
 import pytest
-from geometry_msgs.msg import PoseStamped, Twist
+from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from nav_msgs.msg import OccupancyGrid, Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import LaserScan
@@ -20,7 +24,7 @@ from curinav_ros.core.config import SimConfig
 from curinav_ros.core.maps import load_map
 from curinav_ros.ros import messages as m
 from curinav_ros.ros import qos
-from curinav_ros.ros.harness import Listener, NodeProcess
+from curinav_ros.ros.harness import Listener, NodeProcess, ParamValue, ros_env
 
 DOMAIN_ID = 53
 CFG = SimConfig()
@@ -82,23 +86,71 @@ def test_latched_map_and_goal_reach_a_late_subscriber(listener: Listener, realti
 
 
 def test_realtime_moves_by_the_twist_it_receives(listener: Listener, realtime: NodeProcess) -> None:
-    odoms = listener.record(Odometry, "/rt/odom", qos.SENSOR_READER)
+    odoms = listener.record(Odometry, "/rt/odom", qos.ODOM, key="rt_odom_reliable")  # no gaps
     pub = listener.node.create_publisher(Twist, "/rt/cmd_vel", qos.COMMAND)
-    assert listener.spin_until(lambda: len(odoms) >= 2, 20.0)
+    assert listener.spin_until(lambda: len(odoms) >= 2 and pub.get_subscription_count() > 0, 20.0)
     still = yaw(odoms[-1])
     listener.spin_for(0.5)
     assert yaw(odoms[-1]) == pytest.approx(still)  # no command: no motion
     turn = Twist()
     turn.angular.z = CFG.robot.turn_step * RATE  # one paper turn per period
     n0 = len(odoms)
+    # Eight turn commands, each re-sent only once a new period has turned the robot (so each one
+    # turned it at least once, however loaded the machine), then a zero Twist.
     for _ in range(8):
         pub.publish(turn)
-        listener.spin_for(0.1)
-    moving = [yaw(o) for o in odoms[n0:]]
+        n = len(odoms)
+        assert listener.spin_until(
+            lambda n=n: len(odoms) > n and odoms[-1].twist.twist.angular.z != 0.0, 20.0
+        ), realtime.log()
+    pub.publish(Twist())
+    assert listener.spin_until(lambda: odoms[-1].twist.twist.angular.z == 0.0, 20.0)
+    n1 = len(odoms)
+    assert listener.spin_until(lambda: len(odoms) >= n1 + 3, 20.0)
+    moving = [yaw(o) for o in odoms[n0 - 1 :]]
     steps = np.diff(np.unwrap(moving))
-    assert steps.max() == pytest.approx(CFG.robot.turn_step, rel=1e-6)  # exactly 8 deg per period
-    assert (np.isclose(steps, 0.0) | np.isclose(steps, CFG.robot.turn_step)).all()
-    assert odoms[-1].twist.twist.angular.z in (0.0, pytest.approx(turn.angular.z))
+    turned = np.isclose(steps, CFG.robot.turn_step, rtol=0, atol=1e-9)
+    assert (turned | np.isclose(steps, 0.0, rtol=0, atol=1e-12)).all(), steps  # exactly 0 or 8 deg
+    turns = int(turned.sum())
+    assert turns >= 8, steps  # every command turned the robot
+    first, last = np.flatnonzero(turned)[[0, -1]]
+    assert turned[first : last + 1].all(), steps  # one run of turns, no step lost in between
+    assert np.unwrap(moving)[-1] - moving[0] == pytest.approx(turns * CFG.robot.turn_step, abs=1e-9)
+    # the odometry's twist says which periods turned: the same count
+    reported = [o.twist.twist.angular.z for o in odoms[n0:]]
+    assert sum(w == pytest.approx(turn.angular.z) for w in reported) == turns
+    assert not turned[-3:].any()  # the zero Twist stopped it
+
+
+def test_realtime_stale_command_counts_as_zero(tmp_path: Path, listener: Listener) -> None:
+    """`cmd_timeout:=0.3`: one turn command turns the robot for at most ~0.3 s, then it stops."""
+    timeout = 0.3
+    params = {"rate_hz": RATE, "cmd_timeout": timeout, "seed": 4}
+    proc = NodeProcess("sim_node", params, DOMAIN_ID, tmp_path / "ct.log", ["-r", "__ns:=/ct"])
+    try:
+        odoms = listener.record(Odometry, "/ct/odom", qos.ODOM)
+        pub = listener.node.create_publisher(Twist, "/ct/cmd_vel", qos.COMMAND)
+        assert listener.spin_until(lambda: len(odoms) >= 2 and pub.get_subscription_count() > 0, 30.0)
+        turn = Twist()
+        turn.angular.z = CFG.robot.turn_step * RATE
+        n0 = len(odoms)
+        pub.publish(turn)  # once, never again
+        assert listener.spin_until(lambda: any(o.twist.twist.angular.z != 0 for o in odoms[n0:]), 20.0)
+
+        def stopped() -> bool:  # by itself: ten periods with the zero twist after the last turning one
+            turning = [i for i, o in enumerate(odoms[n0:]) if o.twist.twist.angular.z != 0.0]
+            return bool(turning) and len(odoms) - n0 - turning[-1] > 10
+
+        assert listener.spin_until(stopped, 30.0), proc.log()
+        reported = [o.twist.twist.angular.z for o in odoms[n0:]]
+        turns = sum(w != 0.0 for w in reported)
+        # periods within cmd_timeout of the command: timeout x rate, +2 for the timer's phase and
+        # a late tick followed by an on-time one
+        assert 1 <= turns <= timeout * RATE + 2, reported
+        yaws = np.unwrap([yaw(o) for o in odoms[n0 - 1 :]])
+        assert yaws[-1] - yaws[0] == pytest.approx(turns * CFG.robot.turn_step, abs=1e-9)
+    finally:
+        assert proc.stop() == 0, proc.log()
 
 
 # -- lockstep ---------------------------------------------------------------------
@@ -199,6 +251,151 @@ def test_malformed_twist_is_ignored_without_crashing(listener: Listener, lockste
     pub.publish(bad)
     assert lockstep.wait_log("ignoring command: twist has non-finite values", 10.0), lockstep.log()
     assert lockstep.alive()
+
+
+def lockstep_node(tmp_path: Path, ns: str, **params: ParamValue) -> NodeProcess:
+    params = {"mode": "lockstep", "rate_hz": RATE, "seed": 2, **params}
+    return NodeProcess("sim_node", params, DOMAIN_ID, tmp_path / f"{ns}.log", ["-r", f"__ns:=/{ns}"])
+
+
+def test_auto_reset_false_waits_for_the_reset_service(tmp_path: Path, listener: Listener) -> None:
+    proc = lockstep_node(tmp_path, "ar", max_steps=2, auto_reset=False)
+    try:
+        odoms = listener.record(Odometry, "/ar/odom", qos.ODOM)
+        episodes = listener.record(String, "/ar/episode", qos.EPISODE)
+        goals = listener.record(PoseStamped, "/ar/goal_pose", qos.LATCHED)
+        pub = listener.node.create_publisher(Twist, "/ar/cmd_vel", qos.COMMAND)
+        client = listener.node.create_client(Trigger, "/ar/reset")
+        assert listener.spin_until(lambda: odoms and goals and pub.get_subscription_count() > 0, 30.0)
+        turn = Twist()
+        turn.angular.z = CFG.robot.turn_step * RATE
+
+        def step() -> Odometry:  # one command, the state it gives (the stamp advances by a period)
+            t = m.from_stamp(odoms[-1].header.stamp)
+            pub.publish(turn)
+            assert listener.spin_until(
+                lambda: m.from_stamp(odoms[-1].header.stamp) >= t + 1 / RATE - 1e-6, 10.0
+            ), proc.log()
+            return odoms[-1]
+
+        start = yaw(odoms[-1])
+        step()
+        end = yaw(step())  # the step cap: episode 1 times out
+        assert listener.spin_until(lambda: episodes, 10.0), proc.log()
+        assert json.loads(episodes[0].data)["outcome"] == "timeout"
+        assert math.remainder(end - start, 2 * math.pi) == pytest.approx(2 * CFG.robot.turn_step, abs=1e-9)
+        for _ in range(3):  # the episode is over: commands no longer move the robot
+            assert yaw(step()) == pytest.approx(end, abs=1e-12)
+        listener.spin_for(0.5)
+        assert len(episodes) == 1 and len(goals) == 1  # no new episode by itself
+        assert client.wait_for_service(timeout_sec=10.0)
+        future = client.call_async(Trigger.Request())
+        assert listener.spin_until(future.done, 10.0) and future.result().success
+        assert listener.spin_until(lambda: len(goals) == 2, 10.0)  # the new episode's goal
+        before = yaw(odoms[-1])
+        after = yaw(step())
+        assert math.remainder(after - before, 2 * math.pi) == pytest.approx(CFG.robot.turn_step, abs=1e-9)
+        step()
+        assert listener.spin_until(lambda: len(episodes) == 2, 10.0), proc.log()
+        record = json.loads(episodes[1].data)
+        assert (record["episode"], record["outcome"], record["steps"]) == (2, "timeout", 2)
+    finally:
+        assert proc.stop() == 0, proc.log()
+
+
+def test_stamped_true_steps_on_twist_stamped(tmp_path: Path, listener: Listener) -> None:
+    proc = lockstep_node(tmp_path, "st", stamped=True)
+    try:
+        odoms = listener.record(Odometry, "/st/odom", qos.ODOM)
+        pub = listener.node.create_publisher(TwistStamped, "/st/cmd_vel", qos.COMMAND)
+        assert listener.spin_until(lambda: odoms and pub.get_subscription_count() > 0, 30.0), proc.log()
+        start = odoms[-1]
+        t0 = m.from_stamp(start.header.stamp)
+        cmd = TwistStamped()
+        cmd.header.frame_id = "base_link"
+        cmd.twist.angular.z = -CFG.robot.turn_step * RATE
+        cmd.twist.linear.x = 0.0
+        pub.publish(cmd)
+        assert listener.spin_until(
+            lambda: m.from_stamp(odoms[-1].header.stamp) >= t0 + 1 / RATE - 1e-6, 10.0
+        ), proc.log()
+        after = next(o for o in odoms if m.from_stamp(o.header.stamp) >= t0 + 1 / RATE - 1e-6)
+        delta = math.remainder(yaw(after) - yaw(start), 2 * math.pi)
+        assert delta == pytest.approx(-CFG.robot.turn_step, abs=1e-9)
+    finally:
+        assert proc.stop() == 0, proc.log()
+
+
+FROZEN_READER = """
+import sys, rclpy
+from geometry_msgs.msg import PoseStamped
+from curinav_ros.ros import qos
+rclpy.init()
+node = rclpy.create_node("frozen_reader")
+node.create_subscription(PoseStamped, "/ack/goal_pose", lambda msg: print("goal", flush=True), qos.LATCHED)
+rclpy.spin(node)
+"""
+
+
+def test_lockstep_waits_for_goal_acknowledgement_before_the_first_scan(
+    tmp_path: Path, listener: Listener
+) -> None:
+    """Readers hold an episode's goal before its first scan; a reader that cannot acknowledge (a
+    stopped process) delays the first scan by the 0.5 s wait."""
+    proc = lockstep_node(tmp_path, "ack", max_steps=1)  # every command ends an episode
+    goals: list[tuple[float, int, int]] = []  # (stamp, source ns, received ns)
+    scans: list[tuple[float, int]] = []  # (stamp, source ns)
+
+    def on_goal(msg: PoseStamped, info: dict) -> None:
+        stamp = m.from_stamp(msg.header.stamp)
+        goals.append((stamp, info["source_timestamp"], info["received_timestamp"]))
+
+    def on_scan(msg: LaserScan, info: dict) -> None:
+        scans.append((m.from_stamp(msg.header.stamp), info["source_timestamp"]))
+
+    def first_scan_sent(stamp: float) -> int | None:  # the episode's first scan has the goal's stamp
+        return next((sent for t, sent in scans if abs(t - stamp) < 1e-6), None)
+
+    frozen = None
+    try:
+        listener.node.create_subscription(PoseStamped, "/ack/goal_pose", on_goal, qos.LATCHED)
+        listener.node.create_subscription(LaserScan, "/ack/scan", on_scan, qos.SENSOR_READER)
+        pub = listener.node.create_publisher(Twist, "/ack/cmd_vel", qos.COMMAND)
+        assert listener.spin_until(lambda: goals and scans and pub.get_subscription_count() > 0, 30.0)
+        n = len(goals)
+        for k in range(4):
+            pub.publish(Twist())
+            assert listener.spin_until(lambda k=k: len(goals) >= n + k + 1, 10.0), proc.log()
+        listener.spin_for(0.3)
+        checked = [first_scan_sent(t) for t, _, _ in goals[n:]]
+        for (t, _, received), sent in zip(goals[n:], checked, strict=True):
+            assert sent is None or received <= sent, (t, received, sent)  # best effort: one may be lost
+        assert sum(sent is not None for sent in checked) >= 2, (goals, scans)
+
+        # A goal reader in a process that is then stopped: matched, but it never acknowledges.
+        frozen = subprocess.Popen(
+            [sys.executable, "-c", FROZEN_READER], env=ros_env(DOMAIN_ID), stdout=subprocess.PIPE, text=True
+        )
+        # it got the latched goal: sim_node's goal writer has matched it
+        assert frozen.stdout is not None and select.select([frozen.stdout], [], [], 60.0)[0]
+        assert frozen.stdout.readline().strip() == "goal"
+        frozen.send_signal(signal.SIGSTOP)
+        t_last = max(t for t, _, _ in goals)
+        pub.publish(Twist())
+
+        def new_episode() -> tuple[float, int, int] | None:
+            return next((g for g in goals if g[0] > t_last + 1e-6 and first_scan_sent(g[0])), None)
+
+        assert listener.spin_until(lambda: new_episode() is not None, 20.0), proc.log()
+        stamp, goal_sent, _ = new_episode()
+        waited = (first_scan_sent(stamp) - goal_sent) * 1e-9
+        assert waited >= 0.5 - 0.05, (waited, goals, scans)  # the whole 0.5 s acknowledgement wait
+    finally:
+        if frozen is not None:
+            frozen.send_signal(signal.SIGCONT)
+            frozen.kill()
+            frozen.wait()
+        assert proc.stop() == 0, proc.log()
 
 
 def test_unknown_map_exits_non_zero_with_one_line(tmp_path: Path) -> None:
