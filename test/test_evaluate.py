@@ -4,12 +4,17 @@ from __future__ import annotations
 
 import csv
 import json
+from pathlib import Path
 
+import numpy as np
 import pytest
 import torch
 
 from curinav_ros.cli.main import main
+from curinav_ros.core.sim import NavSim
 from curinav_ros.learning.checkpoint import save_random_policy
+from curinav_ros.learning.evaluation import fixed_test_set
+from curinav_ros.learning.policy import Policy, default_model_path
 from curinav_ros.learning.report import CSV_FIELDS, evaluate_checkpoint
 
 EPISODES = 4
@@ -125,7 +130,7 @@ def _bad_lstm(ck, path):  # says feed-forward, carries LSTM weights
 def test_bad_checkpoint_one_line_error(checkpoint, tmp_path, capsys, make, reason):
     path = tmp_path / "bad.pt"
     make(checkpoint, path)
-    assert main(["evaluate", "--model", str(path), "--maps", "map1", "--episodes", "1"]) != 0
+    assert main(["evaluate", "--model", str(path), "--maps", "map1", "--episodes", "1"]) == 2  # README
     captured = capsys.readouterr()
     lines = captured.err.strip().splitlines()
     assert len(lines) == 1, captured.err
@@ -137,3 +142,68 @@ def test_bad_checkpoint_one_line_error(checkpoint, tmp_path, capsys, make, reaso
 def test_bad_episode_count(checkpoint, capsys):
     assert main(["evaluate", "--model", str(checkpoint), "--episodes", "0"]) == 2
     assert "--episodes" in capsys.readouterr().err
+
+
+def one_by_one(checkpoint: Path, map_name: str, episodes: int) -> list[tuple[str, int]]:
+    """(outcome, steps) of the first test episodes, each run alone through Policy.act: a reference
+    independent of evaluate()'s batched rollout and of its counting."""
+    policy = Policy.load(checkpoint)
+    cfg = policy.sim_config
+    out = []
+    for episode in fixed_test_set(map_name, episodes, cfg):
+        sim = NavSim(map_name, 1, cfg, max_steps=cfg.task.max_steps_eval)
+        sim.set_episode(0, episode)
+        policy.reset()
+        obs = sim.obs[0].copy()
+        while True:
+            r = sim.step(np.array([policy.act(obs)]))
+            obs = r.obs[0]
+            if r.terminated[0] or r.truncated[0]:
+                kind = "timeout"
+                if r.info["reached"][0] or r.info["collided"][0]:
+                    kind = "success" if r.info["reached"][0] else "collision"
+                out.append((kind, int(r.info["steps"][0])))
+                break
+    return out
+
+
+@pytest.fixture(scope="module")
+def bundled_cap70(tmp_path_factory) -> Path:
+    """The bundled policy with a 70-step evaluation cap: on the first map1 episodes some reach the
+    goal and some time out, so both branches are counted."""
+    data = torch.load(default_model_path(), weights_only=True)
+    data["train_config"]["sim"]["task"]["max_steps_eval"] = 70
+    path = tmp_path_factory.mktemp("cap") / "cap70.pt"
+    torch.save(data, path)
+    return path
+
+
+@pytest.mark.parametrize("which", ["bundled_cap70", "random"])
+def test_counts_and_step_means_are_exact(which, bundled_cap70, checkpoint, tmp_path, capsys):
+    ckpt, episodes = (bundled_cap70, 12) if which == "bundled_cap70" else (checkpoint, 6)
+    ref = one_by_one(ckpt, "map1", episodes)
+    kinds = [k for k, _ in ref]
+    if which == "bundled_cap70":
+        assert "success" in kinds and "timeout" in kinds, ref  # both branches exercised
+    out = tmp_path / "out"
+    args = ["--model", str(ckpt), "--maps", "map1", "--episodes", str(episodes), "--out", str(out)]
+    assert main(["evaluate", *args]) == 0
+    (row,) = json.loads((out / f"{ckpt.stem}_eval.json").read_text())["maps"]
+    steps = np.array([n for _, n in ref])
+    ok = np.array([k == "success" for k in kinds])
+    assert row["episodes"] == episodes
+    for kind in ("success", "collision", "timeout"):
+        assert row[f"{kind}_pct"] == pytest.approx(100.0 * kinds.count(kind) / episodes, abs=1e-9), kind
+    assert row["steps_mean"] == pytest.approx(steps.mean(), abs=1e-9)
+    assert row["steps_std"] == pytest.approx(steps.std(), abs=1e-9)
+    if ok.any():  # "steps over successful episodes"
+        assert row["steps_success_mean"] == pytest.approx(steps[ok].mean(), abs=1e-9)
+        assert row["steps_success_std"] == pytest.approx(steps[ok].std(), abs=1e-9)
+    else:
+        assert row["steps_success_mean"] is None and row["steps_success_std"] is None
+    cap = Policy.load(ckpt).sim_config.task.max_steps_eval
+    assert all((n == cap) == (k == "timeout") for k, n in ref)  # the checkpoint's cap, and only there
+    table = capsys.readouterr().out
+    ok_cell = f"{steps[ok].mean():.1f} ± {steps[ok].std():.1f}" if ok.any() else "–"
+    all_cell = f"{steps.mean():.1f} ± {steps.std():.1f}"
+    assert f"| map1 | {episodes} | {100.0 * ok.mean():.1f} | {all_cell} | {ok_cell} |" in table
