@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import math
 
+import matplotlib.colors
 import numpy as np
 import pytest
 
 from curinav_ros.cli.main import main
+from curinav_ros.learning import plots
 from curinav_ros.learning.checkpoint import save_random_policy
 from curinav_ros.learning.plots import aggregate, read_run
 from curinav_ros.learning.trainer import PROGRESS_FIELDS
@@ -27,18 +29,41 @@ def fake_run(directory, variant, steps, reward_offset=0.0):
     return directory
 
 
-def test_plot_groups_runs_by_variant(tmp_path, capsys):
+def test_plot_groups_runs_by_variant(tmp_path, capsys, monkeypatch):
     runs = [
         fake_run(tmp_path / "a1", "icm_entropy", [0, 1000, 2000, 3000]),
+        fake_run(tmp_path / "b1", "a3c_minus", [0, 2000, 4000], 0.5),
         fake_run(tmp_path / "a2", "icm_entropy", [0, 1500, 2500], 1.0),
         fake_run(tmp_path / "a3", "icm_entropy", [500, 2000, 4000], -1.0),
-        fake_run(tmp_path / "b1", "a3c_minus", [0, 2000, 4000]),
     ]
+    figures = []
+    real_save = plots._save
+
+    def keep(fig, output, dpi):  # the figure as drawn, before plot_curves closes it
+        figures.append(fig)
+        return real_save(fig, output, dpi)
+
+    monkeypatch.setattr(plots, "_save", keep)
     out = tmp_path / "figs" / "curves.png"
     assert main(["plot", *map(str, runs), "-o", str(out)]) == 0
     assert out.read_bytes().startswith(PNG_MAGIC)
     assert str(out) in capsys.readouterr().out
-    assert read_run(runs[0]).variant == "icm_entropy"
+    (fig,) = figures
+    reward_ax = fig.axes[0]
+    # one line per variant (in first-seen order), interleaved runs grouped by config.yaml's variant
+    labels = [line.get_label() for line in reward_ax.get_lines()]
+    assert labels == ["icm_entropy (n=3; mean ± 1.96·SEM)", "a3c_minus (n=1; single run)"]
+    icm, single = reward_ax.get_lines()
+    x, y = icm.get_data()
+    assert x[0] == 500 and x[-1] == 2500  # the overlap of the three icm_entropy runs
+    np.testing.assert_allclose(y, x / 1000)  # mean of offsets 0, +1, -1
+    x, y = single.get_data()
+    np.testing.assert_allclose(x, np.linspace(0, 4000, len(x)))
+    np.testing.assert_allclose(y, x / 1000 + 0.5)  # the run itself
+    # a band only for the group of three; none for the single run
+    bands = reward_ax.collections
+    assert len(bands) == 1
+    assert tuple(bands[0].get_facecolor()[0][:3]) == pytest.approx(matplotlib.colors.to_rgb(icm.get_color()))
 
 
 def test_aggregate_bands(tmp_path):
