@@ -97,8 +97,26 @@ def check_prefix(env: dict[str, str], expected_prefix: Path, shell_prefix: str =
             timeout=120,
         )
         assert res.returncode == 0, res.stderr
-        assert f"usage: {exe}" in res.stdout or "usage: curinav train" in res.stdout, res.stdout
+        assert_own_help(exe, res.stdout)
     return paths
+
+
+def assert_own_help(exe: str, text: str) -> None:
+    """``--help`` of ``exe`` is its own: every parameter (nodes) or option (trainer) it takes."""
+    if exe == "trainer":
+        assert "usage: curinav train" in text, text
+        for flag in ("--config", "--workers", "--robots-per-worker", "--steps", "--map", "--seed", "--out"):
+            assert flag in text, (flag, text)
+        assert "--resume" in text, text
+        return
+    import importlib
+
+    node = importlib.import_module(f"curinav_ros.ros.{exe}")
+    assert f"usage: {exe}" in text, text
+    for spec in node.PARAMS:
+        assert f"  {spec.name} ({spec.type_name}, default {spec.default!r}" in text, (spec.name, text)
+    for _, name, type_, _ in node.TOPICS:
+        assert f"{name:<14} {type_}" in text, (name, text)
 
 
 def test_colcon_build_installs_ros2_run_executables(tmp_path: Path) -> None:
