@@ -2,6 +2,8 @@
 Small budgets; no timing assertions. Stopping a run (signals, dead children):
 test_shutdown.py."""
 
+import csv
+import math
 from dataclasses import replace
 from pathlib import Path
 
@@ -9,12 +11,15 @@ import numpy as np
 import pytest
 import torch
 
+from curinav_ros.cli.main import main
 from curinav_ros.core.config import SimConfig
 from curinav_ros.learning.checkpoint import build_models, load_checkpoint
 from curinav_ros.learning.config import TrainConfig
 from curinav_ros.learning.evaluation import evaluate, generate_episodes
+from curinav_ros.learning.networks import ActorCritic, NetworkSpec
 from curinav_ros.learning.policy import Policy
-from curinav_ros.learning.trainer import Trainer, build_shared
+from curinav_ros.learning.trainer import PROGRESS_FIELDS, Trainer, build_shared
+from curinav_ros.resources import config_dir
 
 
 def write_box_map(folder: Path, size_px: int = 120, res: float = 0.02) -> Path:
@@ -38,14 +43,16 @@ def small_config(map_path: Path, steps: int, **run) -> TrainConfig:
         icm=replace(cfg.icm, lr=1e-3, intrinsic_clip=0.02),  # as config/train/icm_entropy_fast.yaml
         run=replace(
             cfg.run,
-            map=str(map_path),
-            workers=2,
-            robots_per_worker=8,
-            total_env_steps=steps,
-            eval_interval_s=3600.0,
-            checkpoint_interval_s=3600.0,
-            seed=3,
-            **run,
+            **{
+                "map": str(map_path),
+                "workers": 2,
+                "robots_per_worker": 8,
+                "total_env_steps": steps,
+                "eval_interval_s": 3600.0,
+                "checkpoint_interval_s": 3600.0,
+                "seed": 3,
+                **run,
+            },
         ),
     )
 
@@ -55,12 +62,17 @@ def box(tmp_path_factory) -> Path:
     return write_box_map(tmp_path_factory.mktemp("box"))
 
 
+FINAL_WEIGHTS: dict[str, torch.Tensor] = {}  # the trained model as it was in memory at the end
+
+
 @pytest.fixture(scope="module")
 def trained(box, tmp_path_factory):
     """One short run shared by the tests below."""
     out = tmp_path_factory.mktemp("run")
-    cfg = small_config(box, steps=200_000)
-    assert Trainer(cfg, out).run(progress=False) == 0
+    cfg = small_config(box, steps=200_000, eval_interval_s=2.0, eval_episodes=5)
+    trainer = Trainer(cfg, out)
+    assert trainer.run(progress=False) == 0
+    FINAL_WEIGHTS.update({k: v.clone() for k, v in trainer.shared.actor_critic.state_dict().items()})
     return cfg, out
 
 
@@ -75,18 +87,103 @@ def test_training_improves_evaluated_reward(trained):
 
 
 def test_checkpoint_round_trip_gives_identical_actions(trained):
+    """The saved policy acts exactly as the trained in-memory model on the same
+    observations (greedy, LSTM state carried step to step)."""
     cfg, out = trained
     data = load_checkpoint(out / "checkpoint.pt")
     assert data["counters"]["env_steps"] >= 200_000
     assert data["counters"]["updates"] > 0
-    a, b = Policy.load(out / "checkpoint.pt"), Policy.load(out / "checkpoint.pt")
+    in_memory = ActorCritic(NetworkSpec(use_lstm=cfg.network.use_lstm))
+    in_memory.load_state_dict(FINAL_WEIGHTS)
+    loaded = Policy.load(out / "checkpoint.pt")
     rng = np.random.default_rng(0)
-    for _ in range(50):
-        obs = rng.random(75).astype(np.float32)
-        assert a.act(obs) == b.act(obs)
+    state = in_memory.initial_state(1)
+    actions = []
+    with torch.no_grad():
+        for _ in range(200):
+            obs = rng.random(75).astype(np.float32)
+            logits, _, state = in_memory(torch.from_numpy(obs).unsqueeze(0), state)
+            expected = int(logits.argmax(dim=1))
+            assert loaded.act(obs) == expected
+            actions.append(expected)
+    assert len(set(actions)) > 1  # a model that always does one thing would prove little
     # weights_only loading: the file is plain tensors and primitives
     raw = torch.load(out / "checkpoint.pt", weights_only=True)
     assert raw["format"] == "curinav-checkpoint" and raw["optim_actor_critic"]["state"]
+
+
+def test_run_directory_holds_what_the_readme_lists(trained):
+    cfg, out = trained
+    assert TrainConfig.from_yaml(out / "config.yaml") == cfg
+    with (out / "progress.csv").open(newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert rows and list(rows[0]) == PROGRESS_FIELDS
+    for row in rows:
+        assert all(math.isfinite(float(row[k])) for k in ("env_steps", "updates", "success_ratio"))
+    assert [int(r["env_steps"]) for r in rows] == sorted(int(r["env_steps"]) for r in rows)
+    best = load_checkpoint(out / "best.pt")
+    assert best["counters"]["best_success"] == max(float(r["success_ratio"]) for r in rows)
+    log = (out / "run.log").read_text().splitlines()
+    assert log[0].endswith("start 1: 0 env steps so far") and "budget reached" in log[-1]
+
+
+def test_cli_flags_override_the_config_and_resume_keeps_them(box, tmp_path):
+    out = tmp_path / "cli"
+    argv = ["train", "--config", "icm_entropy_fast", "--workers", "1", "--robots-per-worker", "3",
+            "--steps", "300", "--map", str(box), "--seed", "5", "--out", str(out), "--quiet"]  # fmt: skip
+    assert main(argv) == 0
+    cfg = TrainConfig.from_yaml(out / "config.yaml")
+    assert (cfg.variant, cfg.run.workers, cfg.run.robots_per_worker) == ("icm_entropy_fast", 1, 3)
+    assert (cfg.run.total_env_steps, cfg.run.map, cfg.run.seed) == (300, str(box), 5)
+    first = load_checkpoint(out / "checkpoint.pt")["counters"]
+    assert first["env_steps"] >= 300
+    assert main(["train", "--out", str(out), "--resume", "--steps", str(first["env_steps"] + 300)]) == 0
+    second = load_checkpoint(out / "checkpoint.pt")["counters"]
+    assert second["starts"] == 2 and second["env_steps"] >= first["env_steps"] + 300
+    assert TrainConfig.from_yaml(out / "config.yaml").run.robots_per_worker == 3  # its own config
+    assert main(["train", "--out", str(out), "--resume", "--workers", "2"]) == 2  # settings are the run's
+
+
+PAPER_VARIANTS = {  # name: (entropy beta, ICM on, LSTM on), SPEC.md "Variants"
+    "a3c_minus": (0.0, False, True),
+    "entropy": (0.01, False, True),
+    "icm": (0.0, True, True),
+    "icm_entropy": (0.01, True, True),
+    "a3c_minus_nolstm": (0.0, False, False),
+    "entropy_nolstm": (0.01, False, False),
+    "icm_nolstm": (0.0, True, False),
+    "icm_entropy_nolstm": (0.01, True, False),
+}
+
+
+def test_every_bundled_config_loads():
+    names = sorted(p.stem for p in (config_dir() / "train").glob("*.yaml"))
+    assert set(PAPER_VARIANTS) <= set(names)
+    for name in names:
+        TrainConfig.from_yaml(config_dir() / "train" / f"{name}.yaml")
+
+
+@pytest.mark.parametrize("variant", sorted(PAPER_VARIANTS))
+def test_paper_variants_hold_the_values_of_spec(variant):
+    """Each number typed in from SPEC.md, not read from the code's defaults."""
+    cfg = TrainConfig.from_yaml(config_dir() / "train" / f"{variant}.yaml")
+    beta, icm_on, lstm_on = PAPER_VARIANTS[variant]
+    assert cfg.variant == variant
+    assert (cfg.a3c.beta, cfg.icm.enabled, cfg.network.use_lstm) == (beta, icm_on, lstm_on)
+    a = cfg.a3c
+    assert (a.lr, tuple(a.betas), a.eps, a.rollout_steps, a.gamma) == (1e-4, (0.9, 0.999), 1e-8, 50, 0.99)
+    assert (a.value_coef, a.grad_clip, a.gae_lambda) == (0.5, 40.0, 1.0)
+    i = cfg.icm
+    assert (i.lambda_f, i.intrinsic_clip, i.lambda_i, i.lr) == (0.2, 0.045, 1.0, 1e-4)
+    assert cfg.run.robots_per_worker == 1 and cfg.network.laser_gain == 1.0
+    s = cfg.sim
+    assert (s.robot.radius, s.robot.forward_step, s.robot.turn_step_deg) == (0.10, 0.06, 8.0)
+    assert (s.laser.num_beams, s.laser.fov_deg, s.laser.max_range) == (72, 180.0, 7.0)
+    r = s.reward
+    assert (r.r_reach, r.r_collision, r.r_position, r.lambda_g, r.lambda_p) == (1.0, -5.0, -0.05, 0.15, 1.0)
+    assert r.lambda_w == pytest.approx(1 / (200 * math.pi), rel=1e-12)
+    t = s.task
+    assert (t.goal_radius, t.max_steps_train, t.max_steps_eval) == (0.20, 7000, 400)
 
 
 def test_resume_continues_counters_and_optimizer(trained, tmp_path):

@@ -1,17 +1,27 @@
-# ICM+Entropy with LSTM, set up to train on map1 in one hour on 2 CPU cores.
+# ICM+Entropy with LSTM, set up to solve map1 fast on 2 CPU cores; the default
+# of `curinav train` and the shared settings of `curinav reproduce`.
 # Differences from the paper's values (config/train/icm_entropy.yaml) and why;
 # the runs behind each choice are in docs/RESULTS.md:
-#   run.robots_per_worker 8 (paper: 1 robot per worker, 22 workers): batched
-#     workers give several times the env steps/s of B = 1 workers on 2 cores;
-#     losses are averaged over the B robots, so B = 1 is exactly the paper's update.
-#   a3c.rollout_steps 20 (paper 50): with B = 8 robots a rollout already holds
-#     160 transitions; shorter rollouts give more updates per env step.
+#   run.robots_per_worker 32 (paper: 1 robot per worker, 22 workers): a worker's
+#     time goes mostly into per-call torch overhead (`curinav bench train
+#     --breakdown`), so batching 32 robots gives ~3x the env steps/s of B = 8 at about the same
+#     updates/s; losses are averaged over the B robots, so B = 1 is exactly the
+#     paper's update.
+#   a3c.rollout_steps 10 (paper 50): with 32 robots a rollout already holds 320
+#     transitions; shorter rollouts give more updates per env step.
+#   a3c.gae_lambda 0.95 (paper 1.0, plain n-step returns): lower-variance
+#     advantages; with B = 16-32 it learned as fast per env step as B = 8
+#     without it, where B = 32 without it was slower.
 #   a3c.lr / icm.lr 1.0e-3 (paper 1e-4): with 2 workers there are far fewer
-#     updates per hour than with 22, so each update takes a larger step.
+#     updates per hour than with 22, so each update takes a larger step
+#     (2e-3 with B = 64 stalled at 22 %).
 #   icm.intrinsic_clip 0.02 (paper 0.045): with our map-independent observation
 #     scaling the forward error sits near the 0.045 cap, which all but cancels the
 #     -0.05 turn-in-place penalty and makes spinning forever the best policy
 #     (0 % success after 2.4 M env steps with the paper's clip).
+#   run.eval_episodes 200 every 30 s: a finer and less noisy validation curve for
+#     picking best.pt (100 episodes once let a 97 % validation pick a model that
+#     scored 90 % on the test set).
 variant: icm_entropy_fast
 network:
   use_lstm: true
@@ -20,8 +30,9 @@ a3c:
   lr: 1.0e-3
   betas: [0.9, 0.999]
   eps: 1.0e-8
-  rollout_steps: 20
+  rollout_steps: 10
   gamma: 0.99
+  gae_lambda: 0.95
   beta: 0.01
   value_coef: 0.5
   grad_clip: 40.0
@@ -34,11 +45,11 @@ icm:
 run:
   map: map1
   workers: 2
-  robots_per_worker: 8
+  robots_per_worker: 32
   total_env_steps: 200000000
   seed: 1
-  eval_interval_s: 60.0
-  eval_episodes: 100
+  eval_interval_s: 30.0
+  eval_episodes: 200
   checkpoint_interval_s: 120.0
   stop_at_success: 1.01
-  max_wall_s: 3600.0
+  max_wall_s: 1200.0

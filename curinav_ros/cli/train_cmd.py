@@ -10,7 +10,7 @@ from curinav_ros.core.config import ConfigError
 from curinav_ros.core.maps import load_map
 from curinav_ros.resources import config_dir
 
-DEFAULT_CONFIG = "icm_entropy"
+DEFAULT_CONFIG = "icm_entropy_fast"  # the settings that solve map1 fastest; the paper's: icm_entropy
 
 
 def resolve_train_config(name_or_path: str) -> Path:
