@@ -244,11 +244,14 @@ def _table1(groups: dict[str, list[dict]], paper: dict, results: Path) -> str:
         reach = [first_reaching(results / "paper_runs" / d["_name"] / "progress.csv", 0.98) for d in docs]
         reached = sorted(reach, key=lambda r: r[1] if not math.isnan(r[1]) else math.inf)
         times = [r for r in reached if not math.isnan(r[1])]
-        if len(times) * 2 > len(reach):  # a median exists among the seeds that got there
+        missing = len(reach) - len(times)
+        if len(times) * 2 > len(reach):  # the median is a run that got there (the others count as later)
             steps_at, secs = reached[(len(reach) - 1) // 2]
             first = f"{secs:.0f} ({steps_at / 1e6:.1f} M)"
+            if missing:
+                first += f"; {missing} of {len(reach)} never"
         else:
-            first = f"not reached by {len(reach) - len(times)} of {len(reach)}"
+            first = f"never, in {missing} of {len(reach)}"
         ref = paper.get(variant, {})
         paper_steps = (
             f"{ref['steps_mean']:.1f} ± {ref['steps_std']:.1f}" if ref.get("steps_mean") is not None else "–"
