@@ -130,3 +130,11 @@ def test_lambda_one_is_the_n_step_return_whatever_the_values():
     assert torch.equal(n_step_returns(*args), n_step_returns(*args, lam=1.0, values=col(9, -9, 9)))
     with pytest.raises(ValueError, match="values"):
         n_step_returns(*args, lam=0.9)
+
+
+def test_learning_rate_schedule_decays_linearly_then_holds():
+    from curinav_ros.learning.config import A3CConfig
+
+    assert A3CConfig().lr_factor(10**9) == 1.0  # the paper's constant rate by default
+    a3c = A3CConfig(lr_anneal_env_steps=1000, lr_final_fraction=0.1)
+    assert [a3c.lr_factor(s) for s in (0, 500, 1000, 5000)] == pytest.approx([1.0, 0.55, 0.1, 0.1])

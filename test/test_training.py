@@ -209,3 +209,19 @@ def test_sim_config_round_trips_through_checkpoint(trained):
     cfg, out = trained
     data = load_checkpoint(out / "checkpoint.pt")
     assert data["train_config_obj"].sim == cfg.sim == SimConfig()
+
+
+def test_workers_anneal_both_learning_rates_by_the_global_env_steps(box):
+    from curinav_ros.learning.worker import Worker
+
+    cfg = small_config(box, steps=10**6, workers=1, robots_per_worker=2)
+    cfg = replace(cfg, a3c=replace(cfg.a3c, lr_anneal_env_steps=1000, lr_final_fraction=0.1))
+    shared = build_shared(cfg)
+    shared.set_carried(env_steps=500)  # as if resumed halfway through the decay
+    worker = Worker(0, cfg, shared, seed=1)
+    worker.train_once()
+    assert shared.optim_ac.param_groups[0]["lr"] == pytest.approx(cfg.a3c.lr * 0.55)
+    assert shared.optim_icm.param_groups[0]["lr"] == pytest.approx(cfg.icm.lr * 0.55)
+    shared.set_carried(env_steps=10**6)
+    worker.train_once()
+    assert shared.optim_ac.param_groups[0]["lr"] == pytest.approx(cfg.a3c.lr * 0.1)

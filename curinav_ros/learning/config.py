@@ -22,6 +22,18 @@ class A3CConfig:
     beta: float = 0.01  # entropy coefficient (0 for A3C- and ICM)
     value_coef: float = 0.5  # total = policy + value_coef * value
     grad_clip: float = 40.0  # max grad norm, actor-critic
+    # Linear learning-rate decay of both optimizers, from lr (and icm.lr) down to
+    # lr_final_fraction x lr at this many env steps, constant after; 0 = a constant
+    # rate, the paper's setting.
+    lr_anneal_env_steps: int = 0
+    lr_final_fraction: float = 0.1
+
+    def lr_factor(self, env_steps: float) -> float:
+        """The factor on the configured learning rates after ``env_steps`` env steps."""
+        if self.lr_anneal_env_steps <= 0:
+            return 1.0
+        done = min(1.0, env_steps / self.lr_anneal_env_steps)
+        return 1.0 - done * (1.0 - self.lr_final_fraction)
 
 
 @dataclass(frozen=True)
@@ -81,6 +93,8 @@ class TrainConfig:
             (self.a3c.rollout_steps >= 1, "a3c.rollout_steps", self.a3c.rollout_steps),
             (0 < self.a3c.gamma <= 1, "a3c.gamma", self.a3c.gamma),
             (0 <= self.a3c.gae_lambda <= 1, "a3c.gae_lambda", self.a3c.gae_lambda),
+            (self.a3c.lr_anneal_env_steps >= 0, "a3c.lr_anneal_env_steps", self.a3c.lr_anneal_env_steps),
+            (0 < self.a3c.lr_final_fraction <= 1, "a3c.lr_final_fraction", self.a3c.lr_final_fraction),
             (self.a3c.beta >= 0, "a3c.beta", self.a3c.beta),
             (0 <= self.icm.lambda_f <= 1, "icm.lambda_f", self.icm.lambda_f),
             (self.run.workers >= 1, "run.workers", self.run.workers),

@@ -104,6 +104,11 @@ def _masked(state: LstmState | None, starts: torch.Tensor) -> LstmState | None:
     return state[0] * keep, state[1] * keep
 
 
+def _set_lr(optimizer: torch.optim.Optimizer, lr: float) -> None:
+    for group in optimizer.param_groups:
+        group["lr"] = lr
+
+
 class Worker:
     def __init__(self, rank: int, config: TrainConfig, shared: SharedTraining, seed: int) -> None:
         self.rank = rank
@@ -191,6 +196,11 @@ class Worker:
     def update(self, ro: Rollout) -> None:
         a3c, icm_cfg = self.config.a3c, self.config.icm
         t, b = ro.actions.shape
+        if a3c.lr_anneal_env_steps > 0:  # this process's optimizer copies; their statistics are shared
+            factor = a3c.lr_factor(self.shared.total("env_steps"))
+            _set_lr(self.shared.optim_ac, a3c.lr * factor)
+            if self.shared.optim_icm is not None:
+                _set_lr(self.shared.optim_icm, icm_cfg.lr * factor)
         rewards = ro.rewards
         if self.icm is not None:
             with self._phase("icm"):
