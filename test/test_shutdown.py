@@ -68,7 +68,7 @@ class Run:
                 stdout=slave,
                 stderr=slave,
                 start_new_session=True,
-                preexec_fn=lambda: fcntl.ioctl(0, termios.TIOCSCTTY, 0),
+                preexec_fn=_as_terminal_session,
             )
             os.close(slave)
         else:
@@ -78,7 +78,7 @@ class Run:
                 stderr=subprocess.STDOUT,
                 text=True,
                 start_new_session=True,
-                preexec_fn=_as_nohup_background if nohup else None,
+                preexec_fn=_as_nohup_background if nohup else _as_foreground,
             )
         self.sid = self.proc.pid
 
@@ -124,6 +124,19 @@ class Run:
         while (pids := session_pids(self.sid)) and time.monotonic() < end:
             time.sleep(0.2)
         return pids
+
+
+def _as_foreground() -> None:
+    """A run started from a shell prompt, whatever this test process inherited
+    (CI may itself run under nohup, which would leave SIGHUP ignored)."""
+    signal.signal(signal.SIGHUP, signal.SIG_DFL)
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def _as_terminal_session() -> None:
+    """The pty just opened becomes the session's controlling terminal."""
+    _as_foreground()
+    fcntl.ioctl(0, termios.TIOCSCTTY, 0)
 
 
 def _as_nohup_background() -> None:
