@@ -23,9 +23,7 @@ import torch.multiprocessing as mp
 from curinav_ros.learning.config import TrainConfig
 from curinav_ros.learning.processes import describe_exit, start_children, stop_children
 from curinav_ros.learning.trainer import build_shared
-from curinav_ros.learning.worker import COUNTS, PHASES, Worker, worker_process
-
-_C_ENV_STEPS = COUNTS.index("env_steps")
+from curinav_ros.learning.worker import PHASES, Worker, worker_process
 
 # (workers, robots per worker B): the settings `curinav bench train` measures.
 DEFAULT_SETTINGS = [(1, 1), (2, 1), (2, 16), (2, 64)]
@@ -107,18 +105,19 @@ def bench_breakdown(
     config = replace(config, run=replace(config.run, workers=1, robots_per_worker=robots_per_worker))
     config.validate("bench train")
     torch.set_num_threads(1)
-    worker = Worker(0, config, build_shared(config), seed=config.run.seed)
+    shared = build_shared(config)
+    worker = Worker(0, config, shared, seed=config.run.seed)
     for _ in range(warmup_updates):
         worker.train_once()
     worker.timings = dict.fromkeys(PHASES, 0.0)
-    steps0 = worker.counts[_C_ENV_STEPS].item()
+    steps0 = shared.total("env_steps")
     t0 = time.perf_counter()
     for _ in range(updates):
         worker.train_once()
     seconds = time.perf_counter() - t0
     phases = dict(worker.timings)
     phases["other"] = max(0.0, seconds - sum(phases.values()))
-    env_steps = int(worker.counts[_C_ENV_STEPS].item() - steps0)
+    env_steps = shared.total("env_steps") - steps0
     return TrainBreakdown(robots_per_worker, config.a3c.rollout_steps, updates, env_steps, seconds, phases)
 
 
