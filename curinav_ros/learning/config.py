@@ -60,6 +60,10 @@ class RunConfig:
     seed: int = 1
     eval_interval_s: float = 60.0  # the evaluator's period
     eval_episodes: int = 100  # of the fixed, seeded training-map set
+    # > 0: evaluate (and keep as best.pt) the moving average of the weights with
+    # this half-life in updates instead of the live weights (weight_average.py);
+    # 0 = the live weights, as the paper. Training always uses the live weights.
+    eval_average_halflife_updates: float = 0.0
     checkpoint_interval_s: float = 300.0
     stop_at_success: float = 1.01  # stop early when an evaluation reaches this (>1 = never)
     max_wall_s: float = 0.0  # stop after this much wall time over all resumes (0 = no limit)
@@ -100,6 +104,11 @@ class TrainConfig:
             (self.run.workers >= 1, "run.workers", self.run.workers),
             (self.run.robots_per_worker >= 1, "run.robots_per_worker", self.run.robots_per_worker),
             (self.run.eval_episodes >= 1, "run.eval_episodes", self.run.eval_episodes),
+            (
+                self.run.eval_average_halflife_updates >= 0,
+                "run.eval_average_halflife_updates",
+                self.run.eval_average_halflife_updates,
+            ),
         ]
         for ok, name, value in checks:
             if not ok:

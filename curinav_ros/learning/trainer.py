@@ -15,6 +15,7 @@ import math
 import os
 import time
 import traceback
+from collections.abc import Callable
 from dataclasses import replace
 from multiprocessing.connection import Connection
 from pathlib import Path
@@ -42,6 +43,7 @@ from curinav_ros.learning.processes import (
     stop_children,
 )
 from curinav_ros.learning.shared_optim import SharedAdam
+from curinav_ros.learning.weight_average import WeightAverage
 from curinav_ros.learning.worker import SharedTraining, worker_process
 
 PROGRESS_FIELDS = [
@@ -92,17 +94,27 @@ def build_shared(config: TrainConfig) -> SharedTraining:
 def evaluator_process(
     config: TrainConfig, shared: SharedTraining, results: Connection, interval: float
 ) -> None:
-    """Every ``interval`` s: snapshot the shared model, evaluate it greedily and
-    send (env steps, updates, summary, weights) to the coordinator."""
+    """Every ``interval`` s: evaluate the shared model greedily (or, with
+    run.eval_average_halflife_updates, the moving average of its weights, sampled
+    five times a second in between) and send (env steps, updates, summary,
+    weights) to the coordinator."""
     ignore_stop_signals()
     torch.set_num_threads(1)
     try:
         episodes = generate_episodes(config.run.map, config.run.eval_episodes, VALIDATION_SEED, config.sim)
         model = ActorCritic(shared.actor_critic.spec)
+        halflife = config.run.eval_average_halflife_updates
+        average = WeightAverage(model, halflife) if halflife > 0 else None
+
+        def sample() -> None:
+            if average is not None:
+                average.sample(shared.actor_critic, shared.total("updates"))
+
         parent = os.getppid()
-        while _sleep_unless_stopped(shared, interval) and os.getppid() == parent:
+        while _sleep_unless_stopped(shared, interval, every_tick=sample) and os.getppid() == parent:
             env_steps, updates = shared.total("env_steps"), shared.total("updates")
-            model.load_state_dict(shared.actor_critic.state_dict())
+            if average is None:
+                model.load_state_dict(shared.actor_critic.state_dict())
             summary = evaluate(model, config.run.map, episodes, config.sim).summary()
             results.send((env_steps, updates, summary, model.state_dict()))
     except BrokenPipeError:
@@ -112,10 +124,15 @@ def evaluator_process(
         raise SystemExit(1) from None
 
 
-def _sleep_unless_stopped(shared: SharedTraining, seconds: float) -> bool:
-    """Sleep ``seconds``; False as soon as the stop flag is set."""
+def _sleep_unless_stopped(
+    shared: SharedTraining, seconds: float, every_tick: Callable[[], None] | None = None
+) -> bool:
+    """Sleep ``seconds`` in ticks of 0.2 s, calling ``every_tick`` after each;
+    False as soon as the stop flag is set."""
     end = time.monotonic() + seconds
     while not shared.stop_requested():
+        if every_tick is not None:
+            every_tick()
         left = end - time.monotonic()
         if left <= 0:
             return True
