@@ -8,6 +8,8 @@ are treated as occupied: the robot never drives where the map is unsure.
 from __future__ import annotations
 
 import math
+import os
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -34,6 +36,9 @@ class OccupancyMap:
     resolution: float  # m per cell
     origin: tuple[float, float]  # world (x, y) of the lower-left corner of cell (0, 0)
     source: str  # the YAML file it came from
+    # cells neither free nor occupied in the source (a subset of ``occupied``),
+    # e.g. outside a SLAM map's walls; None when the source does not say
+    unknown: np.ndarray | None = None
 
     @property
     def height(self) -> int:
@@ -108,10 +113,12 @@ def load_map(name_or_path: str | Path) -> OccupancyMap:
     if mode == "raw":
         # raw mode: values are occupancy percentages; 0 free, 100 occupied, else unknown
         free = pixels == 0
+        known = free | (pixels == 100)
     else:
         p = pixels.astype(np.float64) / 255.0
         occupancy = p if negate else 1.0 - p
         free = occupancy < free_th
+        known = free | (occupancy > occ_th)
     occupied = ~free[::-1].copy()  # flip so row 0 is the bottom (y up)
     if not free.any():
         raise MapError(f"{image_path}: the map has no free space (every cell is occupied or unknown)")
@@ -122,6 +129,7 @@ def load_map(name_or_path: str | Path) -> OccupancyMap:
         resolution=resolution,
         origin=(ox, oy),
         source=str(yaml_path),
+        unknown=~known[::-1].copy(),
     )
 
 
@@ -198,3 +206,47 @@ def _parse_pgm(path: Path, data: bytes) -> np.ndarray:
         values = values[: width * height].reshape(height, width)
     scaled = np.rint(values.astype(np.float64) * (255.0 / maxval))
     return scaled.astype(np.uint8)
+
+
+# PGM values written by ``save_map`` (those of ROS map_saver) and the free
+# threshold that keeps 205 unknown: occupancy (255 - 205) / 255 = 0.196078... > 0.196.
+PGM_FREE, PGM_OCCUPIED, PGM_UNKNOWN = 254, 0, 205
+SAVE_FREE_THRESH = 0.196
+
+
+def save_map(grid: OccupancyMap, yaml_path: str | Path, comment: str | None = None) -> tuple[Path, Path]:
+    """Write ``grid`` as a map_server YAML + binary PGM (same stem), each atomically
+    (temp file beside it, then rename); returns (yaml path, pgm path)."""
+    yaml_path = Path(yaml_path)
+    if yaml_path.suffix not in (".yaml", ".yml"):
+        raise MapError(f"{yaml_path}: the map file must end in .yaml or .yml")
+    pgm_path = yaml_path.with_suffix(".pgm")
+    pixels = np.where(grid.occupied, PGM_OCCUPIED, PGM_FREE).astype(np.uint8)
+    if grid.unknown is not None:
+        pixels[grid.unknown & grid.occupied] = PGM_UNKNOWN
+    pgm = f"P5\n{grid.width} {grid.height}\n255\n".encode() + pixels[::-1].tobytes()
+    header = "".join(f"# {line}\n" for line in (comment or f"map {grid.name}").splitlines())
+    text = (
+        f"{header}image: {pgm_path.name}\nmode: trinary\nresolution: {grid.resolution:g}\n"
+        f"origin: [{float(grid.origin[0])!r}, {float(grid.origin[1])!r}, 0.0]\nnegate: 0\n"
+        f"occupied_thresh: 0.65\nfree_thresh: {SAVE_FREE_THRESH}\n"
+    )
+    atomic_write_file(pgm_path, pgm)
+    atomic_write_file(yaml_path, text.encode())
+    return yaml_path, pgm_path
+
+
+def atomic_write_file(path: Path, data: bytes) -> None:
+    """Write ``data`` to a temp file beside ``path``, then rename it over ``path``."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        os.fchmod(fd, 0o644)
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise

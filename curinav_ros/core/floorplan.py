@@ -1,0 +1,696 @@
+"""Procedural floor plans: seeded, deterministic occupancy maps of buildings.
+
+``generate_floorplan(family, width, height, resolution, seed)`` returns an
+``OccupancyMap`` like ``load_map`` does (row 0 at the bottom, origin (0, 0)),
+so it goes wherever a loaded map goes (``NavSim(grid)``, ``World(grid)``).
+The same arguments give the same map, bit for bit, on every machine (numpy's
+PCG64 generator and integer/float64 arithmetic only).
+
+Families:
+
+- ``rooms``: a subdivided building. The floor is split recursively by
+  axis-aligned walls; some splits are corridors (1.0-2.0 m wide strips whose
+  ends are dead ends unless a door meets them), the rest room walls. Every
+  split wall has a door of 0.5-1.2 m, so rooms that do not touch a corridor
+  form chains of inner rooms; thin leftovers become closets.
+- ``hall``: a warehouse or depot: a large open floor, rows of shelves with
+  aisles and cross-aisles, a grid of pillars, loading bays along one wall and,
+  on larger floors, an office with a door.
+- ``angled``: the ``rooms`` recursion with split lines at random angles, which
+  makes diagonal corridors, slanted and triangular rooms.
+
+Options: ``clutter`` (obstacles per m2 of free floor) adds table and chair
+legs, posts and boxes of 0.04-0.3 m, each at least 0.46 m from anything else
+(so no clutter closes an opening); ``slam`` makes the map look like a SLAM
+map: unknown cells outside the outer walls and inside solid obstacles,
+ragged wall edges and single-cell speckle.
+
+Every map passes ``mapcheck.check_map`` (the bundled maps' checks). A map that
+fails is repaired (free space the robot cannot reach, or reaches only through
+an opening narrower than 0.45 m, is filled) or, if that does not suffice,
+drawn again from the next attempt's generator; both are deterministic.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from curinav_ros.core.mapcheck import (
+    MIN_OPENING,
+    check_map,
+    components,
+    distance_sq,
+    opening_cells,
+    robot_cells,
+    within,
+)
+from curinav_ros.core.maps import OccupancyMap
+
+FAMILIES = ("rooms", "hall", "angled")
+MIN_SIDE_M = 3.0  # m, each side
+MAX_SIDE_M = 100.0
+MIN_RESOLUTION = 0.01  # m per cell
+MAX_RESOLUTION = 0.05
+MAX_CELLS = 30_000_000
+MAX_CLUTTER = 2.0  # obstacles per m2 of free floor
+CLUTTER_SIZE = (0.04, 0.3)  # m, the extent of one clutter obstacle
+CLUTTER_CLEARANCE = 0.46  # m, free space around each clutter obstacle (> MIN_OPENING)
+DOOR_WIDTH = (0.5, 1.2)  # m
+MAX_ATTEMPTS = 8
+
+
+@dataclass(frozen=True)
+class Clutter:
+    x: float
+    y: float
+    size: float  # m: diameter of a leg or post, longer side of a box
+    kind: str  # "leg", "post" or "box"
+
+
+@dataclass
+class FloorPlan:
+    """A generated map with what went into it."""
+
+    map: OccupancyMap
+    family: str
+    seed: int
+    attempt: int  # 0 unless earlier attempts failed the checks
+    repaired_cells: int  # free cells filled by the repair
+    doors: int = 0
+    clutter: list[Clutter] = field(default_factory=list)
+
+
+def validate_args(
+    family: str, width: float, height: float, resolution: float, seed: int, clutter: float = 0.0
+) -> None:
+    """Raise ``ValueError`` naming the CLI flag and the value for any bad argument."""
+    if family not in FAMILIES:
+        raise ValueError(f"--family: unknown family {family!r}; expected one of {', '.join(FAMILIES)}")
+    for name, v in (("width", width), ("height", height)):
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and MIN_SIDE_M <= v <= MAX_SIDE_M):
+            raise ValueError(f"--size: {name} must be {MIN_SIDE_M:g}-{MAX_SIDE_M:g} m, got {v!r}")
+    if max(width, height) < 4.0:
+        raise ValueError(f"--size: the longer side must be >= 4 m, got {width:g}x{height:g}")
+    if not (
+        isinstance(resolution, (int, float))
+        and math.isfinite(resolution)
+        and MIN_RESOLUTION - 1e-12 <= resolution <= MAX_RESOLUTION + 1e-12
+    ):
+        raise ValueError(
+            f"--resolution: must be {MIN_RESOLUTION:g}-{MAX_RESOLUTION:g} m per cell, got {resolution!r}"
+        )
+    cells = round(width / resolution) * round(height / resolution)
+    if cells > MAX_CELLS:
+        raise ValueError(
+            f"--size {width:g}x{height:g} at --resolution {resolution:g} is {cells:,} cells, "
+            f"more than {MAX_CELLS:,}; use a coarser resolution"
+        )
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"--seed: must be an integer >= 0, got {seed!r}")
+    if not (isinstance(clutter, (int, float)) and math.isfinite(clutter) and 0 <= clutter <= MAX_CLUTTER):
+        raise ValueError(f"--clutter: density must be 0-{MAX_CLUTTER:g} obstacles per m2, got {clutter!r}")
+
+
+def parse_size(text: str) -> tuple[float, float]:
+    """``"40x30"`` -> (40.0, 30.0); ``ValueError`` naming ``--size`` otherwise."""
+    parts = str(text).lower().replace("*", "x").split("x")
+    try:
+        if len(parts) != 2:
+            raise ValueError
+        w, h = float(parts[0]), float(parts[1])
+    except ValueError:
+        raise ValueError(f"--size: expected WIDTHxHEIGHT in metres like 40x30, got {text!r}") from None
+    return w, h
+
+
+def generate_floorplan(
+    family: str,
+    width: float,
+    height: float,
+    resolution: float = 0.05,
+    seed: int = 0,
+    clutter: float = 0.0,
+    slam: bool = False,
+    name: str | None = None,
+) -> OccupancyMap:
+    """A ``width`` x ``height`` m map of ``family`` (module docstring) as an OccupancyMap."""
+    return generate_plan(family, width, height, resolution, seed, clutter, slam, name).map
+
+
+def generate_plan(
+    family: str,
+    width: float,
+    height: float,
+    resolution: float = 0.05,
+    seed: int = 0,
+    clutter: float = 0.0,
+    slam: bool = False,
+    name: str | None = None,
+) -> FloorPlan:
+    """``generate_floorplan`` with the details: attempt, repairs, doors, clutter list."""
+    validate_args(family, width, height, resolution, seed, clutter)
+    resolution = float(resolution)
+    spec = f"{family}_{width:g}x{height:g}_r{resolution:g}_s{seed}" + (f"_c{clutter:g}" if clutter else "")
+    spec += "_slam" if slam else ""
+    name = name or spec
+    for attempt in range(MAX_ATTEMPTS + 1):
+        rng = np.random.default_rng([int(seed), FAMILIES.index(family), attempt, int(slam)])
+        b = _Builder(width, height, resolution, rng, slam)
+        if attempt < MAX_ATTEMPTS:
+            b.build(family)
+            b.add_clutter(clutter)
+            if slam:
+                b.add_slam_noise()
+        else:  # last resort, always valid: the empty building
+            b.outer_walls()
+        grid = b.to_map(name, spec)
+        repaired = 0
+        for _ in range(3):
+            if check_map(grid).ok:
+                return FloorPlan(grid, family, int(seed), attempt, repaired, b.doors, b.clutter)
+            grid, filled = _repair(grid)
+            repaired += filled
+            if not filled:
+                break
+    raise AssertionError("unreachable: the empty building passes every check")  # pragma: no cover
+
+
+def _repair(grid: OccupancyMap) -> tuple[OccupancyMap, int]:
+    """Fill free cells not swept by the robot from its main region, or reached only
+    through openings narrower than 0.45 m."""
+    occ = grid.occupied
+    d2 = distance_sq(occ)
+    keep = ~occ
+    for r in (robot_cells(grid.resolution), opening_cells(grid.resolution)):
+        labels, sizes = components(d2 > r * r)
+        if sizes.size == 0:
+            continue
+        main = labels == int(np.argmax(sizes))
+        keep &= within(main, r, outside=False)
+    fill = ~occ & ~keep
+    if not fill.any():
+        return grid, 0
+    occupied = occ | fill
+    unknown = None if grid.unknown is None else grid.unknown.copy()
+    return (
+        OccupancyMap(grid.name, occupied, grid.resolution, grid.origin, grid.source, unknown),
+        int(fill.sum()),
+    )
+
+
+# ----------------------------------------------------------------- geometry
+def _clip(poly: np.ndarray, n: np.ndarray, d: float, keep_below: bool) -> np.ndarray:
+    """Convex polygon (k, 2) clipped to n.x <= d (or >= d)."""
+    s = poly @ n - d
+    if not keep_below:
+        s = -s
+    out = []
+    k = len(poly)
+    for i in range(k):
+        a, b = poly[i], poly[(i + 1) % k]
+        sa, sb = s[i], s[(i + 1) % k]
+        if sa <= 0:
+            out.append(a)
+        if (sa < 0 < sb) or (sb < 0 < sa):
+            t = sa / (sa - sb)
+            out.append(a + t * (b - a))
+    return np.asarray(out, dtype=np.float64).reshape(-1, 2)
+
+
+def _area(poly: np.ndarray) -> float:
+    x, y = poly[:, 0], poly[:, 1]
+    return 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+
+
+def _min_width(poly: np.ndarray) -> float:
+    """Smallest width of a convex polygon (over its edge directions)."""
+    if len(poly) < 3:
+        return 0.0
+    best = math.inf
+    for i in range(len(poly)):
+        e = poly[(i + 1) % len(poly)] - poly[i]
+        ln = math.hypot(*e)
+        if ln < 1e-9:
+            continue
+        nrm = np.array([-e[1], e[0]]) / ln
+        proj = poly @ nrm
+        best = min(best, float(proj.max() - proj.min()))
+    return best
+
+
+def _chord(poly: np.ndarray, n: np.ndarray, d: float) -> tuple[np.ndarray, np.ndarray] | None:
+    """The segment where the line n.x = d crosses the convex polygon."""
+    s = poly @ n - d
+    pts = []
+    k = len(poly)
+    for i in range(k):
+        a, b = poly[i], poly[(i + 1) % k]
+        sa, sb = s[i], s[(i + 1) % k]
+        if abs(sa) < 1e-12:
+            pts.append(a)
+        elif sa * sb < 0:
+            pts.append(a + sa / (sa - sb) * (b - a))
+    if len(pts) < 2:
+        return None
+    u = np.array([-n[1], n[0]])
+    pts_arr = np.asarray(pts)
+    t = pts_arr @ u
+    return pts_arr[int(np.argmin(t))], pts_arr[int(np.argmax(t))]
+
+
+def _point_segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    ab = b - a
+    ln2 = float(ab @ ab)
+    t = 0.0 if ln2 == 0 else min(1.0, max(0.0, float((p - a) @ ab) / ln2))
+    return float(np.hypot(*(p - (a + t * ab))))
+
+
+# ----------------------------------------------------------------- builder
+class _Builder:
+    """Draws one plan on a cell grid (row 0 at the bottom, x = (col + 0.5) * res)."""
+
+    def __init__(self, width: float, height: float, res: float, rng: np.random.Generator, slam: bool) -> None:
+        self.res = res
+        self.rng = rng
+        self.slam = slam
+        self.cols = int(round(width / res))
+        self.rows = int(round(height / res))
+        self.occ = np.zeros((self.rows, self.cols), dtype=bool)
+        self.unknown = np.zeros_like(self.occ)
+        self.t_out = max(0.1, 2 * res)
+        self.t_in = max(0.08, 2 * res)
+        # slack for rasterising slanted walls and ragged SLAM edges
+        self.slack = res + (2 * res if slam else 0.0)
+        self.door_min = max(DOOR_WIDTH[0], MIN_OPENING + self.slack)
+        self.doors = 0
+        self._door_list: list[tuple[np.ndarray, float]] = []  # centre, half width
+        self._carve: list[tuple[np.ndarray, np.ndarray, float]] = []
+        self.clutter: list[Clutter] = []
+        # the building: inset by an unknown margin in SLAM maps
+        if slam:
+            m = rng.uniform(0.15, 0.5, size=4) * min(1.0, min(width, height) / 8.0)
+            m = np.maximum(m, 2 * res)
+        else:
+            m = np.zeros(4)
+        self.x0, self.y0 = float(m[0]), float(m[1])
+        self.x1, self.y1 = width - float(m[2]), height - float(m[3])
+
+    # -- rasterising -----------------------------------------------------
+    def _span(self, lo: float, hi: float, n: int) -> tuple[int, int]:
+        a = max(0, int(math.ceil(lo / self.res - 0.5)))
+        b = min(n, int(math.ceil(hi / self.res - 0.5)))
+        return a, b
+
+    def rect(self, x0: float, y0: float, x1: float, y1: float, value: bool = True) -> None:
+        c0, c1 = self._span(x0, x1, self.cols)
+        r0, r1 = self._span(y0, y1, self.rows)
+        if c1 > c0 and r1 > r0:
+            self.occ[r0:r1, c0:c1] = value
+
+    def box(
+        self, p: np.ndarray, q: np.ndarray, thick: float, value: bool = True, extend: float = 0.0
+    ) -> None:
+        """Cells whose centres lie in the box of ``thick`` around segment p-q (flat ends,
+        lengthened by ``extend`` at each end)."""
+        d = q - p
+        ln = math.hypot(*d)
+        if ln < 1e-12:
+            return
+        u = d / ln
+        p = p - extend * u
+        ln += 2 * extend
+        half = thick / 2
+        lo = np.minimum(p, p + ln * u) - half - self.res
+        hi = np.maximum(p, p + ln * u) + half + self.res
+        c0, c1 = self._span(lo[0], hi[0], self.cols)
+        r0, r1 = self._span(lo[1], hi[1], self.rows)
+        if c1 <= c0 or r1 <= r0:
+            return
+        xs = (np.arange(c0, c1) + 0.5) * self.res - p[0]
+        ys = (np.arange(r0, r1) + 0.5) * self.res - p[1]
+        along = ys[:, None] * u[1] + xs[None, :] * u[0]
+        perp = ys[:, None] * u[0] - xs[None, :] * u[1]
+        mask = (along >= 0) & (along <= ln) & (np.abs(perp) <= half)
+        if value:
+            self.occ[r0:r1, c0:c1] |= mask
+        else:
+            self.occ[r0:r1, c0:c1] &= ~mask
+
+    def disc(self, x: float, y: float, radius: float) -> None:
+        c0, c1 = self._span(x - radius, x + radius + self.res, self.cols)
+        r0, r1 = self._span(y - radius, y + radius + self.res, self.rows)
+        xs = (np.arange(c0, c1) + 0.5) * self.res - x
+        ys = (np.arange(r0, r1) + 0.5) * self.res - y
+        self.occ[r0:r1, c0:c1] |= (xs[None, :] ** 2 + ys[:, None] ** 2) <= radius * radius
+        self._centre_cell(x, y)
+
+    def _centre_cell(self, x: float, y: float) -> None:
+        c = min(self.cols - 1, max(0, int(x / self.res)))
+        r = min(self.rows - 1, max(0, int(y / self.res)))
+        self.occ[r, c] = True
+
+    def outer_walls(self) -> None:
+        t = self.t_out
+        self.occ[:] = True
+        self.rect(self.x0 + t, self.y0 + t, self.x1 - t, self.y1 - t, value=False)
+        self.unknown[:] = False
+        if self.slam:  # everything beyond the outer wall was never seen
+            inner = np.zeros_like(self.occ)
+            c0, c1 = self._span(self.x0, self.x1, self.cols)
+            r0, r1 = self._span(self.y0, self.y1, self.rows)
+            inner[r0:r1, c0:c1] = True
+            self.unknown = ~inner
+
+    # -- walls with doors -------------------------------------------------
+    def wall_with_doors(self, p: np.ndarray, q: np.ndarray, n_doors: int, end_margin: float) -> bool:
+        """A wall p-q with ``n_doors`` doors; False (nothing drawn) if they do not fit."""
+        ln = math.hypot(*(q - p))
+        u = (q - p) / ln
+        usable = ln - 2 * end_margin
+        widths = []
+        for _ in range(n_doors):
+            w = float(self.rng.uniform(self.door_min, max(self.door_min, DOOR_WIDTH[1])))
+            widths.append(w)
+        slot = usable / max(1, n_doors)
+        if slot < self.door_min + 0.1:
+            return False
+        centres = []
+        for i, w in enumerate(widths):
+            w = min(w, slot - 0.1)
+            widths[i] = w
+            a = end_margin + i * slot + w / 2
+            b = end_margin + (i + 1) * slot - w / 2
+            centres.append(float(self.rng.uniform(a, max(a, b))))
+        self.box(p, q, self.t_in, extend=self.t_in / 2)
+        for s, w in zip(centres, widths, strict=True):
+            c = p + s * u
+            self._carve.append((c - (w / 2) * u, c + (w / 2) * u, self.t_in + 2 * self.res))
+            self._door_list.append((c, w / 2))
+            self.doors += 1
+        return True
+
+    def _chord_clear(self, a: np.ndarray, b: np.ndarray) -> bool:
+        """The wall a-b keeps clear of every door drawn so far."""
+        need = self.t_in + 0.25
+        return all(_point_segment_distance(c, a, b) >= hw + need for c, hw in self._door_list)
+
+    def carve_doors(self) -> None:
+        for a, b, thick in self._carve:
+            self.box(a, b, thick, value=False)
+        self._carve.clear()
+
+    # -- families ---------------------------------------------------------
+    def build(self, family: str) -> None:
+        self.outer_walls()
+        if family == "hall":
+            self._hall()
+        else:
+            self._partition(angled=family == "angled")
+        self.carve_doors()
+
+    def _partition(self, angled: bool) -> None:
+        e = self.t_out / 2  # root polygon edges on the outer walls' centre lines
+        x0, y0, x1, y1 = self.x0 + e, self.y0 + e, self.x1 - e, self.y1 - e
+        root = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], dtype=np.float64)
+        rng = self.rng
+        stack = [(root, 0)]
+        min_room = 1.3 if not angled else 1.6
+        closet = 0.9
+        while stack:
+            poly, depth = stack.pop()
+            area = _area(poly)
+            width = _min_width(poly)
+            target = float(rng.uniform(6.0, 30.0)) if depth else 0.0
+            if area < target or width < 2 * closet + self.t_in or depth > 40:
+                continue
+            done = False
+            for _ in range(12):
+                n = self._direction(poly, angled)
+                proj = poly @ n
+                lo, hi = float(proj.min()), float(proj.max())
+                span = hi - lo
+                corridor = width > 5.0 and rng.random() < (0.7 if depth < 3 else 0.25)
+                cw = float(rng.uniform(1.0, 2.0)) if corridor else 0.0
+                if rng.random() < 0.2 and span > 2 * min_room + closet:
+                    off = closet + float(rng.uniform(0.0, 0.5))  # a closet on one side
+                    d = lo + off if rng.random() < 0.5 else hi - off
+                else:
+                    d = lo + span * float(rng.uniform(0.3, 0.7))
+                cuts = [d - cw / 2, d + cw / 2] if corridor else [d]
+                parts = [_clip(poly, n, cuts[0], True)]
+                if corridor:
+                    mid = _clip(_clip(poly, n, cuts[0], False), n, cuts[1], True)
+                    parts.append(mid)
+                parts.append(_clip(poly, n, cuts[-1], False))
+                sides = [parts[0], parts[-1]]
+                if any(len(s) < 3 or _min_width(s) < closet + self.t_in for s in sides):
+                    continue
+                if corridor and (len(parts[1]) < 3 or _min_width(parts[1]) < cw - 1e-6):
+                    continue
+                chords = [_chord(poly, n, c) for c in cuts]
+                if any(ch is None or not self._chord_clear(*ch) for ch in chords):
+                    continue
+                margin = self.t_in + (0.3 if not angled else 0.7)
+                saved = (self.occ.copy(), len(self._carve), len(self._door_list), self.doors)
+                drawn = True
+                for a, b in chords:
+                    ln = math.hypot(*(b - a))
+                    n_doors = 1 + int(corridor) * int(ln // 6.0) + int(rng.random() < 0.25 and ln > 5)
+                    if not self.wall_with_doors(a, b, n_doors, margin):
+                        drawn = False
+                        break
+                if not drawn:
+                    self.occ = saved[0]
+                    del self._carve[saved[1]:]
+                    del self._door_list[saved[2]:]
+                    self.doors = saved[3]
+                    continue
+                for s in sides:
+                    stack.append((s, depth + 1))
+                done = True
+                break
+            if not done:
+                continue
+
+    def _direction(self, poly: np.ndarray, angled: bool) -> np.ndarray:
+        rng = self.rng
+        ext = poly.max(axis=0) - poly.min(axis=0)
+        if angled and rng.random() < 0.65:
+            a = float(rng.uniform(math.radians(20), math.radians(70)))
+            a += (math.pi / 2) * int(rng.integers(4))
+            return np.array([math.cos(a), math.sin(a)])
+        # split across the longer side, mostly
+        across_x = (ext[0] >= ext[1]) == (rng.random() < 0.8)
+        return np.array([1.0, 0.0]) if across_x else np.array([0.0, 1.0])
+
+    def _hall(self) -> None:
+        rng = self.rng
+        t = self.t_out
+        ix0, iy0, ix1, iy1 = self.x0 + t, self.y0 + t, self.x1 - t, self.y1 - t
+        w, h = ix1 - ix0, iy1 - iy0
+        bays_bottom = rng.random() < 0.5
+        # an office with a door in one corner, on the side away from the bays
+        if w >= 12 and h >= 8:
+            ow, oh = float(rng.uniform(3.0, 5.0)), float(rng.uniform(2.5, 4.0))
+            left = rng.random() < 0.5
+            e = self.t_in / 2
+            xin = ix0 + ow + e if left else ix1 - ow - e
+            yin = iy1 - oh - e if bays_bottom else iy0 + oh + e
+            xa, xb = (self.x0, xin) if left else (xin, self.x1)
+            ya, yb = (yin, self.y1) if bays_bottom else (self.y0, yin)
+            self.wall_with_doors(np.array([xa, yin]), np.array([xb, yin]), 1, self.t_in + 0.4)
+            self.wall_with_doors(np.array([xin, ya]), np.array([xin, yb]), 1, self.t_in + 0.4)
+            self.carve_doors()
+        # loading bays: partition stubs along the bottom or top wall
+        if w >= 10 and h >= 8:
+            depth = float(rng.uniform(1.8, min(4.0, h / 4)))
+            bay = float(rng.uniform(2.6, 4.0))
+            x = ix0 + float(rng.uniform(1.5, 3.0))
+            while x + bay < ix1 - 1.0:
+                y_a = iy0 if bays_bottom else iy1 - depth
+                self.rect(x, y_a, x + self.t_in, y_a + depth)
+                x += bay
+            if bays_bottom:
+                iy0 += depth + 1.5
+            else:
+                iy1 -= depth + 1.5
+        free_d2 = distance_sq(self.occ)
+        # shelf rows in a racking zone covering part of the floor
+        aisle_min = 1.2
+        zx0, zx1 = ix0 + aisle_min, ix1 - aisle_min
+        zy0, zy1 = iy0 + aisle_min, iy1 - aisle_min
+        if zx1 - zx0 > 2.0 and zy1 - zy0 > 1.0:
+            frac = float(rng.uniform(0.4, 0.8))
+            if rng.random() < 0.5:
+                zx1 = zx0 + (zx1 - zx0) * frac
+            else:
+                zx0 = zx1 - (zx1 - zx0) * frac
+            horizontal = (zx1 - zx0) >= (zy1 - zy0)
+            depth = float(rng.uniform(0.4, 1.1))
+            aisle = float(rng.uniform(aisle_min + 0.2, 3.0))
+            seg_len = float(rng.uniform(3.0, 12.0))
+            gap = float(rng.uniform(1.2, 2.5))
+            along0, along1 = (zx0, zx1) if horizontal else (zy0, zy1)
+            across0, across1 = (zy0, zy1) if horizontal else (zx0, zx1)
+            c = across0
+            clear_cells = (aisle_min / self.res) ** 2
+            while c + depth <= across1:
+                a = along0
+                while a < along1 - 0.5:
+                    b = min(a + seg_len, along1)
+                    if horizontal:
+                        box = (a, c, b, c + depth)
+                    else:
+                        box = (c, a, c + depth, b)
+                    c0, c1 = self._span(box[0], box[2], self.cols)
+                    r0, r1 = self._span(box[1], box[3], self.rows)
+                    if c1 > c0 and r1 > r0 and free_d2[r0:r1, c0:c1].min() > clear_cells:
+                        self.rect(*box)
+                    a = b + gap
+                c += depth + aisle
+        # pillars on a grid, where they keep clear of everything
+        pitch = float(rng.uniform(4.0, 8.0))
+        size = float(rng.uniform(0.3, 0.6))
+        free_d2 = distance_sq(self.occ)
+        need = ((1.0 + size) / self.res) ** 2
+        px = ix0 + float(rng.uniform(1.0, pitch))
+        while px < ix1 - 1.0:
+            py = self.y0 + t + pitch / 2
+            while py < self.y1 - t - 1.0:
+                c, r = int(px / self.res), int(py / self.res)
+                if 0 <= r < self.rows and 0 <= c < self.cols and free_d2[r, c] > need:
+                    self.rect(px - size / 2, py - size / 2, px + size / 2, py + size / 2)
+                py += pitch
+            px += pitch
+
+    # -- clutter and SLAM noise -------------------------------------------
+    def add_clutter(self, density: float) -> None:
+        if density <= 0:
+            return
+        rng = self.rng
+        res = self.res
+        clear = CLUTTER_CLEARANCE + self.slack
+        free_area = float((~self.occ).sum()) * res * res
+        n_target = int(round(density * free_area))
+        if n_target == 0:
+            return
+        d2 = distance_sq(self.occ)
+        # centres whose disc of the largest item keeps ``clear`` from the walls
+        deep = np.flatnonzero(d2.ravel() > ((clear + CLUTTER_SIZE[1] * 0.75) / res) ** 2)
+        if deep.size == 0:
+            return
+        cell = clear + CLUTTER_SIZE[1]
+        placed: dict[tuple[int, int], list[tuple[float, float, float]]] = {}
+
+        def fits(x: float, y: float, r: float) -> bool:
+            if d2[int(y / res), int(x / res)] <= ((clear + r) / res) ** 2:
+                return False
+            gx, gy = int(x // cell), int(y // cell)
+            for i in (gx - 1, gx, gx + 1):
+                for j in (gy - 1, gy, gy + 1):
+                    for ox, oy, orad in placed.get((i, j), ()):
+                        if math.hypot(x - ox, y - oy) < r + orad + clear:
+                            return False
+            return True
+
+        def put(x: float, y: float, r: float) -> None:
+            placed.setdefault((int(x // cell), int(y // cell)), []).append((x, y, r))
+
+        tries = 0
+        while len(self.clutter) < n_target and tries < 30 * n_target:
+            tries += 1
+            k = int(deep[int(rng.integers(deep.size))])
+            x = (k % self.cols + 0.5 + float(rng.uniform(-0.5, 0.5))) * res
+            y = (k // self.cols + 0.5 + float(rng.uniform(-0.5, 0.5))) * res
+            kind = ("leg", "table", "post", "box")[int(rng.integers(4))]
+            if kind in ("leg", "table"):
+                size = float(rng.uniform(0.04, 0.08))
+                if kind == "table":
+                    s = float(rng.uniform(0.6, 1.2))
+                    a = float(rng.uniform(0, math.pi))
+                    u = np.array([math.cos(a), math.sin(a)]) * s / 2
+                    v = np.array([-math.sin(a), math.cos(a)]) * s / 2
+                    legs = [(x + dx, y + dy) for dx, dy in (u + v, u - v, -u + v, -u - v)]
+                else:
+                    legs = [(x, y)]
+                if not all(
+                    0 < lx < self.cols * res and 0 < ly < self.rows * res and fits(lx, ly, size / 2)
+                    for lx, ly in legs
+                ):
+                    continue
+                if len(legs) > 1 and s - size < clear:
+                    continue
+                for lx, ly in legs:
+                    self.disc(lx, ly, size / 2)
+                    put(lx, ly, size / 2)
+                    self.clutter.append(Clutter(lx, ly, size, "leg"))
+            elif kind == "post":
+                size = float(rng.uniform(0.1, CLUTTER_SIZE[1]))
+                if not fits(x, y, size / 2):
+                    continue
+                self.disc(x, y, size / 2)
+                put(x, y, size / 2)
+                self.clutter.append(Clutter(x, y, size, "post"))
+            else:
+                a_side = float(rng.uniform(0.1, CLUTTER_SIZE[1]))
+                b_side = float(rng.uniform(0.1, a_side))
+                r = math.hypot(a_side, b_side) / 2
+                if not fits(x, y, r):
+                    continue
+                ang = float(rng.uniform(0, math.pi))
+                u = np.array([math.cos(ang), math.sin(ang)]) * a_side / 2
+                centre = np.array([x, y])
+                self.box(centre - u, centre + u, b_side)
+                self._centre_cell(x, y)
+                put(x, y, r)
+                self.clutter.append(Clutter(x, y, a_side, "box"))
+
+    def add_slam_noise(self) -> None:
+        rng = self.rng
+        res = self.res
+        occ = self.occ
+        # ragged edges: free cells next to a wall become occupied now and then
+        nb = np.zeros_like(occ)
+        nb[1:] |= occ[:-1]
+        nb[:-1] |= occ[1:]
+        nb[:, 1:] |= occ[:, :-1]
+        nb[:, :-1] |= occ[:, 1:]
+        edge = ~occ & nb & ~self.unknown
+        occ |= edge & (rng.random(occ.shape) < 0.3)
+        # speckle: single occupied cells on the floor, clear of everything else
+        d2 = distance_sq(occ)
+        free_area = float((~occ).sum()) * res * res
+        n = int(rng.poisson(0.03 * free_area))
+        far = np.flatnonzero(d2.ravel() > ((CLUTTER_CLEARANCE + 2 * res) / res) ** 2)
+        if far.size and n:
+            gap = (CLUTTER_CLEARANCE + 2 * res) / res  # cells between specks
+            taken: dict[tuple[int, int], list[tuple[int, int]]] = {}
+            g = int(gap) + 1
+            for p in far[rng.integers(far.size, size=n)].tolist():
+                pr, pc = divmod(p, self.cols)
+                near = (
+                    q
+                    for i in (pr // g - 1, pr // g, pr // g + 1)
+                    for j in (pc // g - 1, pc // g, pc // g + 1)
+                    for q in taken.get((i, j), ())
+                )
+                if all(math.hypot(pr - qr, pc - qc) > gap for qr, qc in near):
+                    taken.setdefault((pr // g, pc // g), []).append((pr, pc))
+                    occ[pr, pc] = True
+        # unknown inside solid obstacles: cells more than 2 cells from any free cell
+        inside = distance_sq(~occ, outside=False) > 4
+        self.unknown |= inside & occ
+
+    def to_map(self, name: str, source: str) -> OccupancyMap:
+        unknown = self.unknown & self.occ if self.slam else None
+        return OccupancyMap(
+            name=name,
+            occupied=self.occ.copy(),
+            resolution=self.res,
+            origin=(0.0, 0.0),
+            source=source,
+            unknown=None if unknown is None else unknown.copy(),
+        )
