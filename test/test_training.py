@@ -225,3 +225,35 @@ def test_workers_anneal_both_learning_rates_by_the_global_env_steps(box):
     shared.set_carried(env_steps=10**6)
     worker.train_once()
     assert shared.optim_ac.param_groups[0]["lr"] == pytest.approx(cfg.a3c.lr * 0.1)
+
+
+def test_workers_follow_the_coordinators_learning_rate_drop(box):
+    from curinav_ros.learning.worker import Worker
+
+    cfg = small_config(box, steps=10**6, workers=1, robots_per_worker=2)
+    shared = build_shared(cfg)
+    worker = Worker(0, cfg, shared, seed=1)
+    worker.train_once()
+    assert shared.optim_ac.param_groups[0]["lr"] == pytest.approx(cfg.a3c.lr)
+    shared.lr_scale[0] = 0.3
+    worker.train_once()
+    assert shared.optim_ac.param_groups[0]["lr"] == pytest.approx(cfg.a3c.lr * 0.3)
+    assert shared.optim_icm.param_groups[0]["lr"] == pytest.approx(cfg.icm.lr * 0.3)
+
+
+def test_validation_success_drops_the_learning_rates_once_and_resume_keeps_it(box, tmp_path):
+    cfg = small_config(box, steps=150_000, eval_interval_s=1.0, eval_episodes=5)
+    # any success at all triggers it on this small run
+    cfg = replace(cfg, a3c=replace(cfg.a3c, lr_drop_at_success=1e-6, lr_drop_factor=0.25))
+    out = tmp_path / "run"
+    assert Trainer(cfg, out).run(progress=False) == 0
+    with (out / "progress.csv").open(newline="") as f:
+        best = max(float(r["success_ratio"]) for r in csv.DictReader(f))
+    assert best > 0, "the run never succeeded, so the drop could not be tested"
+    log = (out / "run.log").read_text()
+    assert log.count("learning rates x 0.25") == 1
+    assert load_checkpoint(out / "checkpoint.pt")["counters"]["lr_scale"] == 0.25
+    resumed = Trainer(cfg, out, resume=True)
+    assert float(resumed.shared.lr_scale[0]) == 0.25
+    fresh = Trainer(cfg, tmp_path / "other")
+    assert float(fresh.shared.lr_scale[0]) == 1.0

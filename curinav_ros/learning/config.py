@@ -27,6 +27,11 @@ class A3CConfig:
     # rate, the paper's setting.
     lr_anneal_env_steps: int = 0
     lr_final_fraction: float = 0.1
+    # A one-time drop of both learning rates to lr_drop_factor x once a
+    # validation evaluation reaches this success ratio (0 = never, the paper's
+    # setting): large steps to learn fast, small ones to settle.
+    lr_drop_at_success: float = 0.0
+    lr_drop_factor: float = 0.3
 
     def lr_factor(self, env_steps: float) -> float:
         """The factor on the configured learning rates after ``env_steps`` env steps."""
@@ -99,6 +104,8 @@ class TrainConfig:
             (0 <= self.a3c.gae_lambda <= 1, "a3c.gae_lambda", self.a3c.gae_lambda),
             (self.a3c.lr_anneal_env_steps >= 0, "a3c.lr_anneal_env_steps", self.a3c.lr_anneal_env_steps),
             (0 < self.a3c.lr_final_fraction <= 1, "a3c.lr_final_fraction", self.a3c.lr_final_fraction),
+            (0 <= self.a3c.lr_drop_at_success <= 1, "a3c.lr_drop_at_success", self.a3c.lr_drop_at_success),
+            (0 < self.a3c.lr_drop_factor <= 1, "a3c.lr_drop_factor", self.a3c.lr_drop_factor),
             (self.a3c.beta >= 0, "a3c.beta", self.a3c.beta),
             (0 <= self.icm.lambda_f <= 1, "icm.lambda_f", self.icm.lambda_f),
             (self.run.workers >= 1, "run.workers", self.run.workers),

@@ -88,6 +88,7 @@ def build_shared(config: TrainConfig) -> SharedTraining:
         optim_icm=optim_icm,
         counts=SharedTraining.make_counts(config.run.workers),
         stop_flag=SharedTraining.make_stop_flag(),
+        lr_scale=SharedTraining.make_lr_scale(),
     )
 
 
@@ -147,7 +148,14 @@ class Trainer:
         """A new run of ``config``, or with ``resume`` the run saved in ``out_dir``
         (its own config; ``total_env_steps`` may extend its budget)."""
         self.out = Path(out_dir)
-        self.counters = {"env_steps": 0, "updates": 0, "episodes": 0, "wall_seconds": 0.0, "starts": 0}
+        self.counters = {
+            "env_steps": 0,
+            "updates": 0,
+            "episodes": 0,
+            "wall_seconds": 0.0,
+            "starts": 0,
+            "lr_scale": 1.0,  # a3c.lr_drop_factor once the drop happened
+        }
         self.best_success = -1.0
         saved = None
         if resume:
@@ -172,6 +180,7 @@ class Trainer:
             if self.shared.optim_icm is not None and saved.get("optim_icm"):
                 self.shared.optim_icm.load_shared_state(saved["optim_icm"])
         self.shared.set_carried(**{k: self.counters[k] for k in ("env_steps", "updates", "episodes")})
+        self.shared.lr_scale[0] = float(self.counters["lr_scale"])
         self._seen = self.shared.totals()  # the per-row statistics are deltas since this
 
     # -- files -----------------------------------------------------------------
@@ -312,6 +321,14 @@ class Trainer:
         }
         self._append_progress(row)
         success = row["success_ratio"]
+        a3c = self.config.a3c
+        if 0 < a3c.lr_drop_at_success <= success and self.counters["lr_scale"] == 1.0:
+            self.counters["lr_scale"] = a3c.lr_drop_factor
+            self.shared.lr_scale[0] = a3c.lr_drop_factor
+            self._log(
+                f"validation {100 * success:.1f}% at {env_steps:,} env steps: "
+                f"learning rates x {a3c.lr_drop_factor}"
+            )
         if success > self.best_success:
             self.best_success = success
             snapshot = ActorCritic(self.shared.actor_critic.spec)

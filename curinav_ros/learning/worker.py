@@ -55,6 +55,11 @@ class SharedTraining:
     optim_icm: torch.optim.Optimizer | None
     counts: torch.Tensor  # (workers + 1, len(COUNTS)) float64, shared memory
     stop_flag: torch.Tensor  # (1,) uint8, shared memory; set by the coordinator only
+    lr_scale: torch.Tensor  # (1,) float64, shared memory; set by the coordinator only
+
+    @staticmethod
+    def make_lr_scale() -> torch.Tensor:
+        return torch.ones(1, dtype=torch.float64).share_memory_()
 
     @staticmethod
     def make_counts(workers: int) -> torch.Tensor:
@@ -196,8 +201,12 @@ class Worker:
     def update(self, ro: Rollout) -> None:
         a3c, icm_cfg = self.config.a3c, self.config.icm
         t, b = ro.actions.shape
-        if a3c.lr_anneal_env_steps > 0:  # this process's optimizer copies; their statistics are shared
-            factor = a3c.lr_factor(self.shared.total("env_steps"))
+        # The learning rates live in this process's optimizer copies (their
+        # statistics are shared): set them from the schedule and the drop.
+        factor = float(self.shared.lr_scale[0])
+        if a3c.lr_anneal_env_steps > 0:
+            factor *= a3c.lr_factor(self.shared.total("env_steps"))
+        if factor != 1.0:
             _set_lr(self.shared.optim_ac, a3c.lr * factor)
             if self.shared.optim_icm is not None:
                 _set_lr(self.shared.optim_icm, icm_cfg.lr * factor)
