@@ -23,7 +23,9 @@ from typing import Any
 
 import numpy as np
 
-from curinav_ros.core.config import TaskConfig
+from curinav_ros.core.config import SimConfig, TaskConfig
+from curinav_ros.core.maps import load_map
+from curinav_ros.core.task import EpisodeSampler, path_length, spl
 
 DEFAULT_DOMAIN = 61
 
@@ -152,7 +154,24 @@ def print_episode(record: dict[str, Any]) -> None:
     )
 
 
-def summary(rec: Recording) -> str:
+def spl_pct(rec: Recording, map_name: str, config: SimConfig | None = None) -> float:
+    """SPL x 100 of the recorded episodes (SPEC.md "Beyond the paper"): success (outcome
+    ``goal``) weighted by the geodesic start-goal distance of the episode sampler's grid over
+    the driven path (the odometry trajectory), as ``curinav evaluate`` reports it."""
+    config = config or SimConfig()
+    sampler = EpisodeSampler(load_map(map_name), config.robot, config.task)
+    success, geodesic, driven = [], [], []
+    for e in rec.episodes:
+        (sx, sy), (gx, gy) = e["start"][:2], e["goal"][:2]
+        d = sampler.geodesic_distance(sx, sy, gx, gy)
+        success.append(e["outcome"] == "goal")
+        geodesic.append(d if np.isfinite(d) else float(np.hypot(gx - sx, gy - sy)))
+        driven.append(path_length(rec.trajectory(e)))
+    return 100.0 * spl(np.array(success, dtype=bool), np.array(geodesic), np.array(driven))
+
+
+def summary(rec: Recording, map_name: str | None = None) -> str:
+    """One line: success %, outcome counts, mean steps; with ``map_name`` also SPL %."""
     n = len(rec.episodes)
     if n == 0:
         return "no episode finished"
@@ -160,8 +179,9 @@ def summary(rec: Recording) -> str:
     goals = [e for e in rec.episodes if e["outcome"] == "goal"]
     mean_all = float(np.mean([e["steps"] for e in rec.episodes]))
     mean_goal = f"{np.mean([e['steps'] for e in goals]):.1f}" if goals else "-"
+    spl_text = f", SPL {spl_pct(rec, map_name):.0f}%" if map_name is not None else ""
     return (
-        f"{n} episodes: success {100.0 * len(goals) / n:.0f}% ({len(goals)} goal, "
+        f"{n} episodes: success {100.0 * len(goals) / n:.0f}%{spl_text} ({len(goals)} goal, "
         f"{outcomes.count('collision')} collision, {outcomes.count('timeout')} timeout); "
         f"mean steps {mean_all:.1f} (successful episodes {mean_goal})"
     )
@@ -172,8 +192,6 @@ def plot(rec: Recording, map_name: str, out: Path) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
-    from curinav_ros.core.maps import load_map
 
     grid = load_map(map_name)
     w, h = grid.size_m
@@ -190,7 +208,7 @@ def plot(rec: Recording, map_name: str, out: Path) -> None:
     for name, c in colours.items():
         ax.plot([], [], "-", color=c, label=name)
     ax.legend(loc="upper right", fontsize=8)
-    ax.set_title(f"{map_name}: {summary(rec)}", fontsize=8)
+    ax.set_title(f"{map_name}: {summary(rec, map_name)}", fontsize=8)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_aspect("equal")
@@ -229,7 +247,7 @@ def run_demo(args: argparse.Namespace) -> int:
         codes = (policy.stop() if policy else 0, sim.stop())
         recorder.close()
     ok = len(rec.episodes) == args.episodes
-    print(summary(rec), flush=True)
+    print(summary(rec, args.map), flush=True)
     if rec.episodes:
         plot(rec, args.map, Path(args.out))
         print(f"trajectories: {args.out}", flush=True)
@@ -290,7 +308,7 @@ def main(argv: list[str] | None = None) -> int:
             rec = recorder.run(args.timeout)
         finally:
             recorder.close()
-        print(summary(rec), flush=True)
+        print(summary(rec, args.map), flush=True)
         if rec.episodes:
             plot(rec, args.map, Path(args.out))
             print(f"trajectories: {args.out}", flush=True)

@@ -66,7 +66,7 @@ def test_make_demo_command_runs_the_two_nodes_and_records_episodes(tmp_path: Pat
     assert res.returncode == 0, res.stdout + res.stderr
     episodes = re.findall(r"^episode\s+(\d+): (goal|collision|timeout)\s+(\d+) steps", res.stdout, re.M)
     assert [int(e[0]) for e in episodes] == [1, 2, 3], res.stdout
-    assert "3 episodes: success" in res.stdout
+    assert re.search(r"^3 episodes: success \d+%, SPL \d+% ", res.stdout, re.M), res.stdout
     assert out.read_bytes().startswith(b"\x89PNG")
     assert (tmp_path / "sim_node.log").is_file() and (tmp_path / "policy_node.log").is_file()
 

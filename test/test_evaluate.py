@@ -144,9 +144,9 @@ def test_bad_episode_count(checkpoint, capsys):
     assert "--episodes" in capsys.readouterr().err
 
 
-def one_by_one(checkpoint: Path, map_name: str, episodes: int) -> list[tuple[str, int]]:
-    """(outcome, steps) of the first test episodes, each run alone through Policy.act: a reference
-    independent of evaluate()'s batched rollout and of its counting."""
+def one_by_one(checkpoint: Path, map_name: str, episodes: int) -> list[tuple[str, int, float, float]]:
+    """(outcome, steps, driven path m, geodesic m) of the first test episodes, each run alone
+    through Policy.act: a reference independent of evaluate()'s batched rollout and counting."""
     policy = Policy.load(checkpoint)
     cfg = policy.sim_config
     out = []
@@ -155,14 +155,18 @@ def one_by_one(checkpoint: Path, map_name: str, episodes: int) -> list[tuple[str
         sim.set_episode(0, episode)
         policy.reset()
         obs = sim.obs[0].copy()
+        driven = 0.0
+        geodesic = sim.sampler.geodesic_distance(episode.x, episode.y, episode.goal_x, episode.goal_y)
         while True:
+            before = sim.pose[0, :2].copy()
             r = sim.step(np.array([policy.act(obs)]))
+            driven += float(np.hypot(*(sim.pose[0, :2] - before)))
             obs = r.obs[0]
             if r.terminated[0] or r.truncated[0]:
                 kind = "timeout"
                 if r.info["reached"][0] or r.info["collided"][0]:
                     kind = "success" if r.info["reached"][0] else "collision"
-                out.append((kind, int(r.info["steps"][0])))
+                out.append((kind, int(r.info["steps"][0]), driven, geodesic))
                 break
     return out
 
@@ -182,14 +186,14 @@ def bundled_cap70(tmp_path_factory) -> Path:
 def test_counts_and_step_means_are_exact(which, bundled_cap70, checkpoint, tmp_path, capsys):
     ckpt, episodes = (bundled_cap70, 12) if which == "bundled_cap70" else (checkpoint, 6)
     ref = one_by_one(ckpt, "map1", episodes)
-    kinds = [k for k, _ in ref]
+    kinds = [k for k, *_ in ref]
     if which == "bundled_cap70":
         assert "success" in kinds and "timeout" in kinds, ref  # both branches exercised
     out = tmp_path / "out"
     args = ["--model", str(ckpt), "--maps", "map1", "--episodes", str(episodes), "--out", str(out)]
     assert main(["evaluate", *args]) == 0
     (row,) = json.loads((out / f"{ckpt.stem}_eval.json").read_text())["maps"]
-    steps = np.array([n for _, n in ref])
+    steps = np.array([n for _, n, *_ in ref])
     ok = np.array([k == "success" for k in kinds])
     assert row["episodes"] == episodes
     for kind in ("success", "collision", "timeout"):
@@ -202,8 +206,13 @@ def test_counts_and_step_means_are_exact(which, bundled_cap70, checkpoint, tmp_p
     else:
         assert row["steps_success_mean"] is None and row["steps_success_std"] is None
     cap = Policy.load(ckpt).sim_config.task.max_steps_eval
-    assert all((n == cap) == (k == "timeout") for k, n in ref)  # the checkpoint's cap, and only there
+    assert all((n == cap) == (k == "timeout") for k, n, *_ in ref)
+    # SPL by hand from the one-by-one paths: S l / max(p, l), averaged, in percent
+    spl_terms = [(k == "success") * g / max(p, g) for k, _, p, g in ref]
+    assert row["spl_pct"] == pytest.approx(100.0 * np.mean(spl_terms), abs=1e-9)
+    assert row["spl_pct"] <= row["success_pct"]  # the checkpoint's cap, and only there
     table = capsys.readouterr().out
     ok_cell = f"{steps[ok].mean():.1f} ± {steps[ok].std():.1f}" if ok.any() else "–"
     all_cell = f"{steps.mean():.1f} ± {steps.std():.1f}"
-    assert f"| map1 | {episodes} | {100.0 * ok.mean():.1f} | {all_cell} | {ok_cell} |" in table
+    spl_cell = f"{100.0 * np.mean(spl_terms):.1f}"
+    assert f"| map1 | {episodes} | {100.0 * ok.mean():.1f} | {spl_cell} | {all_cell} | {ok_cell} |" in table

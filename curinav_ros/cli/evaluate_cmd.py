@@ -13,7 +13,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         "evaluate",
         help="evaluate a checkpoint on the fixed test episodes of maps",
         description="Greedy policy, the fixed seeded episode set of each map (maps/episodes/<map>.json), "
-        "the checkpoint's evaluation step cap (400). Prints a Markdown table (success %%, steps "
+        "the checkpoint's evaluation step cap (400). Prints a Markdown table (success %%, SPL %%, steps "
         "mean ± std over all and over successful episodes, collision %%, timeout %%) and writes it "
         "as <ckpt stem>_eval.md/.csv/.json.",
     )

@@ -8,6 +8,7 @@ collision-free path between them always exists (SPEC: Task).
 
 from __future__ import annotations
 
+import heapq
 import math
 from dataclasses import dataclass
 
@@ -104,6 +105,12 @@ class EpisodeSampler:
         # Cells of component k are _rows/_cols[_comp_start[k]:_comp_start[k+1]].
         self._comp_start = np.searchsorted(self._comp, np.arange(labels.max() + 2))
         self.labels = labels
+        self.clear = clear
+
+    def geodesic_distance(self, x0: float, y0: float, x1: float, y1: float) -> float:
+        """Shortest collision-free path length (m) from (x0, y0) to (x1, y1) on this
+        sampler's grid (the clear cells it draws episodes from); see ``geodesic_distance``."""
+        return geodesic_distance(self.clear, self.map, x0, y0, x1, y1)
 
     @property
     def num_clear_cells(self) -> int:
@@ -131,6 +138,199 @@ class EpisodeSampler:
             f"{task.min_start_goal_distance} m apart found in {task.max_sample_tries} tries "
             "(the free space is too small)"
         )
+
+
+# Moves of the geodesic grid search: 8 neighbours plus the 8 knight moves (16 directions:
+# a grid path close to the true one, which pulling it tight then straightens).
+_MOVES = np.array(
+    [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1),
+     (2, 1), (2, -1), (-2, 1), (-2, -1), (1, 2), (1, -2), (-1, 2), (-1, -2)],
+    dtype=np.int64,
+)
+
+
+def _point_cell(grid: OccupancyMap, x: float, y: float) -> tuple[int, int]:
+    col = int(math.floor((x - grid.origin[0]) / grid.resolution))
+    row = int(math.floor((y - grid.origin[1]) / grid.resolution))
+    return row, col
+
+
+def _nearest_clear(clear: np.ndarray, row: int, col: int, reach: int) -> tuple[int, int] | None:
+    """The clear cell nearest to (row, col) within ``reach`` cells (itself if clear)."""
+    h, w = clear.shape
+    if 0 <= row < h and 0 <= col < w and clear[row, col]:
+        return row, col
+    r0, r1 = max(row - reach, 0), min(row + reach + 1, h)
+    c0, c1 = max(col - reach, 0), min(col + reach + 1, w)
+    if r0 >= r1 or c0 >= c1:
+        return None
+    rr, cc = np.nonzero(clear[r0:r1, c0:c1])
+    if rr.size == 0:
+        return None
+    k = int(np.argmin((rr + r0 - row) ** 2 + (cc + c0 - col) ** 2))
+    return int(rr[k] + r0), int(cc[k] + c0)
+
+
+def segment_is_clear(
+    clear: np.ndarray, grid: OccupancyMap, x0: float, y0: float, x1: float, y1: float
+) -> bool:
+    """True when every cell the segment passes through (sampled at 1/4 cell) is clear."""
+    c0 = (x0 - grid.origin[0]) / grid.resolution
+    r0 = (y0 - grid.origin[1]) / grid.resolution
+    c1 = (x1 - grid.origin[0]) / grid.resolution
+    r1 = (y1 - grid.origin[1]) / grid.resolution
+    return bool(_visible(clear, r0, c0, r1, c1))
+
+
+def geodesic_distance(
+    clear: np.ndarray, grid: OccupancyMap, x0: float, y0: float, x1: float, y1: float
+) -> float:
+    """Geodesic distance (m) between two points over the ``clear`` cells of ``grid``
+    (the grid ``EpisodeSampler`` draws from: cells where the robot disc touches no wall).
+
+    - the straight line when the segment crosses clear cells only (exact);
+    - else an A* search over the clear cells (16 directions, no corner cutting) from the
+      start's cell to the goal's, its path then pulled tight (each vertex joined to the
+      farthest later one in straight sight), so the result is the length of a real
+      collision-free polyline from start to goal: close above the true geodesic, never
+      below the straight line;
+    - an end point outside the clear cells is moved to the nearest clear cell within
+      0.1 m; ``nan`` when there is none or the goal cannot be reached.
+    """
+    euclid = math.hypot(x1 - x0, y1 - y0)
+    if segment_is_clear(clear, grid, x0, y0, x1, y1):
+        return euclid
+    reach = int(math.ceil(0.1 / grid.resolution))
+    a = _nearest_clear(clear, *_point_cell(grid, x0, y0), reach)
+    b = _nearest_clear(clear, *_point_cell(grid, x1, y1), reach)
+    if a is None or b is None:
+        return math.nan
+    res = grid.resolution
+    start = ((x0 - grid.origin[0]) / res, (y0 - grid.origin[1]) / res)  # (col, row) in cells
+    goal = ((x1 - grid.origin[0]) / res, (y1 - grid.origin[1]) / res)
+    cells = _astar_pulled(clear, a[0], a[1], b[0], b[1], start[1], start[0], goal[1], goal[0], _MOVES)
+    if not math.isfinite(cells):
+        return math.nan
+    return max(cells * res, euclid)
+
+
+@njit(cache=True)
+def _visible(clear, r0, c0, r1, c1):  # pragma: no cover - compiled
+    """Segment between (row, col) points in cell units (cell k spans [k, k+1)) crosses
+    clear cells only, sampled at 1/4 cell."""
+    h, w = clear.shape
+    n = max(int(np.ceil(4.0 * np.hypot(r1 - r0, c1 - c0))), 1)
+    for k in range(n + 1):
+        t = k / n
+        r = int(np.floor(r0 + t * (r1 - r0)))
+        c = int(np.floor(c0 + t * (c1 - c0)))
+        if r < 0 or r >= h or c < 0 or c >= w or not clear[r, c]:
+            return False
+    return True
+
+
+@njit(cache=True)
+def _astar_pulled(clear, r0, c0, r1, c1, pr0, pc0, pr1, pc1, moves):  # pragma: no cover - compiled
+    """Length in cells of the pulled-tight A* path from point (pr0, pc0) via cells
+    (r0, c0) ... (r1, c1) to point (pr1, pc1); inf if unreachable."""
+    h, w = clear.shape
+    inf = np.inf
+    dist = np.full(h * w, inf)
+    parent = np.full(h * w, -1, dtype=np.int64)
+    done = np.zeros(h * w, dtype=np.bool_)
+    step = np.empty(moves.shape[0])
+    for k in range(moves.shape[0]):
+        step[k] = np.hypot(moves[k, 0], moves[k, 1])
+    start = r0 * w + c0
+    goal = r1 * w + c1
+    dist[start] = 0.0
+    heap = [(np.hypot(r1 - r0, c1 - c0), start)]
+    found = False
+    while heap:
+        _, cur = heapq.heappop(heap)
+        if done[cur]:
+            continue
+        if cur == goal:
+            found = True
+            break
+        done[cur] = True
+        r = cur // w
+        c = cur % w
+        for k in range(moves.shape[0]):
+            dr = moves[k, 0]
+            dc = moves[k, 1]
+            rr = r + dr
+            cc = c + dc
+            if rr < 0 or rr >= h or cc < 0 or cc >= w or not clear[rr, cc]:
+                continue
+            # No corner cutting: the cells a move passes through must be clear too.
+            if abs(dr) + abs(dc) == 2 and not (clear[r + dr, c] and clear[r, c + dc]):
+                continue
+            if abs(dr) == 2 and not (clear[r + dr // 2, c] and clear[r + dr // 2, c + dc]):
+                continue
+            if abs(dc) == 2 and not (clear[r, c + dc // 2] and clear[r + dr, c + dc // 2]):
+                continue
+            nxt = rr * w + cc
+            if done[nxt]:
+                continue
+            d = dist[cur] + step[k]
+            if d < dist[nxt]:
+                dist[nxt] = d
+                parent[nxt] = cur
+                heapq.heappush(heap, (d + np.hypot(r1 - rr, c1 - cc), nxt))
+    if not found:
+        return inf
+    # The polyline: start point, the path's cell centres, goal point (row, col in cell units).
+    count = 1
+    cur = goal
+    while cur != start:
+        cur = parent[cur]
+        count += 1
+    pts = np.empty((count + 2, 2))
+    pts[0, 0] = pr0
+    pts[0, 1] = pc0
+    pts[count + 1, 0] = pr1
+    pts[count + 1, 1] = pc1
+    cur = goal
+    for k in range(count, 0, -1):
+        pts[k, 0] = cur // w + 0.5
+        pts[k, 1] = cur % w + 0.5
+        cur = parent[cur]
+    # Pull tight: from each anchor jump to the farthest later point still in straight sight
+    # (consecutive points always are: the search moved between clear cells).
+    n = pts.shape[0]
+    length = 0.0
+    i = 0
+    while i < n - 1:
+        j = n - 1
+        while j > i + 1 and not _visible(clear, pts[i, 0], pts[i, 1], pts[j, 0], pts[j, 1]):
+            j -= 1
+        length += np.hypot(pts[j, 0] - pts[i, 0], pts[j, 1] - pts[i, 1])
+        i = j
+    return length
+
+
+def path_length(xy: np.ndarray) -> float:
+    """Length (m) of a polyline of (x, y) points (extra columns such as heading ignored)."""
+    xy = np.asarray(xy, dtype=np.float64)
+    if xy.shape[0] < 2:
+        return 0.0
+    return float(np.hypot(*np.diff(xy[:, :2], axis=0).T).sum())
+
+
+def spl(success: np.ndarray, geodesic: np.ndarray, driven: np.ndarray) -> float:
+    """Success weighted by path length (Anderson et al. 2018), a fraction in [0, 1]:
+    the mean over episodes of S_i l_i / max(p_i, l_i), with S_i success (0/1), l_i the
+    geodesic start-goal distance and p_i the driven path length (``nan`` for an empty
+    set). A term whose l_i is not a positive number counts 0."""
+    s = np.asarray(success, dtype=bool)
+    if s.size == 0:
+        return math.nan
+    l_ = np.asarray(geodesic, dtype=np.float64)
+    p = np.asarray(driven, dtype=np.float64)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        terms = np.where(s & np.isfinite(l_) & (l_ > 0), l_ / np.maximum(p, l_), 0.0)
+    return float(terms.mean())
 
 
 @dataclass

@@ -13,7 +13,7 @@ import torch
 from curinav_ros.core.config import SimConfig
 from curinav_ros.core.maps import load_map
 from curinav_ros.core.sim import NavSim
-from curinav_ros.core.task import Episode, EpisodeSampler
+from curinav_ros.core.task import Episode, EpisodeSampler, spl
 from curinav_ros.learning.checkpoint import atomic_write_bytes
 from curinav_ros.learning.networks import ActorCritic, step_inference
 from curinav_ros.resources import maps_dir
@@ -65,9 +65,14 @@ class EvalResult:
     timeout: np.ndarray
     steps: np.ndarray  # int per episode
     total_reward: np.ndarray  # extrinsic, per episode
+    path_length: np.ndarray  # m driven per episode
+    geodesic: np.ndarray  # m, shortest collision-free start-goal distance per episode
     paths: list[np.ndarray] = field(default_factory=list)  # (steps+1, 3) poses if recorded
 
     def summary(self) -> dict[str, float]:
+        """Per-set numbers; percentages as 0-100. ``spl_pct`` is SPL (success weighted by
+        path length, Anderson et al. 2018) x 100, so it reads beside ``success_pct``
+        (SPL <= success)."""
         ok = self.success
         steps_ok = self.steps[ok] if ok.any() else np.array([np.nan])
         return {
@@ -80,7 +85,36 @@ class EvalResult:
             "steps_success_mean": float(np.mean(steps_ok)),
             "steps_success_std": float(np.std(steps_ok)),
             "reward_mean": float(self.total_reward.mean()),
+            "spl_pct": 100.0 * spl(ok, self.geodesic, self.path_length),
         }
+
+
+_GEODESIC_CACHE: dict[tuple, np.ndarray] = {}  # the evaluator reuses one validation set
+
+
+def geodesic_distances(sim: NavSim, episodes: list[Episode]) -> np.ndarray:
+    """Geodesic start-goal distance (m) of each episode, by the grid search of the episode
+    sampler (``EpisodeSampler.geodesic_distance``); the straight-line distance where the
+    search finds none. Cached per map, clearance and episode list."""
+    sampler = sim.sampler
+    key = (
+        sim.map.source,
+        sim.map.resolution,
+        sim.map.origin,
+        sim.map.occupied.shape,
+        sim.config.robot.radius,
+        sim.config.task.sample_margin,
+        tuple((e.x, e.y, e.goal_x, e.goal_y) for e in episodes),
+    )
+    cached = _GEODESIC_CACHE.get(key)
+    if cached is None:
+        cached = np.array([sampler.geodesic_distance(e.x, e.y, e.goal_x, e.goal_y) for e in episodes])
+        straight = np.array([np.hypot(e.goal_x - e.x, e.goal_y - e.y) for e in episodes])
+        cached = np.where(np.isfinite(cached), cached, straight)
+        if len(_GEODESIC_CACHE) >= 16:
+            _GEODESIC_CACHE.clear()
+        _GEODESIC_CACHE[key] = cached
+    return cached.copy()
 
 
 def evaluate(
@@ -109,6 +143,7 @@ def _evaluate(
     timeout = np.zeros(n, dtype=bool)
     steps = np.zeros(n, dtype=np.int64)
     total = np.zeros(n)
+    driven = np.zeros(n)
     paths = [[sim.pose[i].copy()] for i in range(n)] if record_paths else []
     active = np.arange(n)
     while active.size:
@@ -118,7 +153,9 @@ def _evaluate(
         if state is not None:
             state[0][rows], state[1][rows] = sub
         actions = logits.argmax(dim=1).numpy()
+        before = sim.pose[active, :2].copy()
         r = sim.step(actions, robots=active)
+        driven[active] += np.hypot(*(sim.pose[active, :2] - before).T)
         obs[active] = r.obs
         total[active] += r.reward
         steps[active] = r.info["steps"]
@@ -136,5 +173,7 @@ def _evaluate(
         timeout=timeout,
         steps=steps,
         total_reward=total,
+        path_length=driven,
+        geodesic=geodesic_distances(sim, episodes),
         paths=[np.asarray(p) for p in paths],
     )

@@ -23,6 +23,7 @@ CSV_FIELDS = [
     "map",
     "episodes",
     "success_pct",
+    "spl_pct",
     "steps_mean",
     "steps_std",
     "steps_success_mean",
@@ -61,12 +62,14 @@ class EvalReport:
         head = (
             f"Checkpoint `{self.checkpoint}` (variant {self.variant}, trained on {self.train_map}, "
             f"{self.env_steps:,} env steps, {self.updates:,} updates); greedy policy, "
-            f"{self.max_steps}-step cap, fixed episode set (seed {EVAL_SEED}).\n\n"
+            f"{self.max_steps}-step cap, fixed episode set (seed {EVAL_SEED}). SPL (success weighted "
+            "by path length, Anderson et al. 2018): mean of S l / max(p, l), l the geodesic start-goal "
+            "distance, p the driven path length.\n\n"
         )
         lines = [
-            "| Map | Episodes | Success (%) | Steps, all (mean ± std) | Steps, successful (mean ± std) "
-            "| Collision (%) | Timeout (%) |",
-            "|---|---:|---:|---:|---:|---:|---:|",
+            "| Map | Episodes | Success (%) | SPL (%) | Steps, all (mean ± std) "
+            "| Steps, successful (mean ± std) | Collision (%) | Timeout (%) |",
+            "|---|---:|---:|---:|---:|---:|---:|---:|",
         ]
         for r in self.rows:
             ok = (
@@ -75,7 +78,7 @@ class EvalReport:
                 else "–"
             )
             lines.append(
-                f"| {r['map']} | {r['episodes']} | {r['success_pct']:.1f} | "
+                f"| {r['map']} | {r['episodes']} | {r['success_pct']:.1f} | {r['spl_pct']:.1f} | "
                 f"{r['steps_mean']:.1f} ± {r['steps_std']:.1f} | {ok} | "
                 f"{r['collision_pct']:.1f} | {r['timeout_pct']:.1f} |"
             )
