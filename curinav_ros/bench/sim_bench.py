@@ -17,7 +17,13 @@ from collections.abc import Callable
 import numpy as np
 import pymunk
 
-from curinav_ros.core import NavSim, World
+from curinav_ros.core import NavSim, SimConfig, World
+from curinav_ros.core.floorplan import FAMILIES, generate_floorplan
+from curinav_ros.core.task import EpisodeSampler
+
+# The map-switch measurement: a generated map of this size, built into a simulator.
+FLOORPLAN_SIZE = (40.0, 30.0)  # m
+FLOORPLAN_RESOLUTION = 0.05  # m per cell, a typical SLAM map
 
 
 def _rate(fn: Callable[[], int], seconds: float) -> tuple[float, float]:
@@ -74,8 +80,31 @@ def _stepper(sim: NavSim, seed: int, chunk: int) -> Callable[[], int]:
     return run
 
 
+def bench_floorplan(seed: int = 0) -> dict[str, float]:
+    """Seconds to generate a 40 x 30 m map of each family and index it for the simulator:
+    ``World`` (wall segments, laser index, pymunk space) and ``EpisodeSampler`` (the
+    robot's clear cells and their regions), i.e. what a worker does to switch maps."""
+    generate_floorplan("rooms", 4.0, 3.0, 0.05, seed)  # warm-up: numba kernels compiled or loaded
+    World(generate_floorplan("angled", 4.0, 3.0, 0.05, seed))
+    out: dict[str, float] = {}
+    for family in FAMILIES:
+        t0 = time.perf_counter()
+        grid = generate_floorplan(family, *FLOORPLAN_SIZE, FLOORPLAN_RESOLUTION, seed)
+        t1 = time.perf_counter()
+        config = SimConfig()
+        World(grid, config.robot, config.laser)
+        t2 = time.perf_counter()
+        EpisodeSampler(grid, config.robot, config.task)
+        t3 = time.perf_counter()
+        out[f"floorplan_{family}_generate_s"] = t1 - t0
+        out[f"floorplan_{family}_world_s"] = t2 - t1
+        out[f"floorplan_{family}_sampler_s"] = t3 - t2
+        out[f"floorplan_{family}_total_s"] = t3 - t0
+    return out
+
+
 def bench_sim(
-    map_name: str = "map1", seconds: float = 2.0, batch: int = 64, seed: int = 0
+    map_name: str = "map1", seconds: float = 2.0, batch: int = 64, seed: int = 0, floorplan: bool = True
 ) -> dict[str, float]:
     """Measure the simulator; returns a dict of rates (per second) and a sanity diff."""
     try:
@@ -107,7 +136,9 @@ def bench_sim(
     steps1, steps1_cpu = _rate(_stepper(sim1, seed, 500), seconds)
     simb = NavSim(map_name, num_robots=batch)
     steps_b, steps_b_cpu = _rate(_stepper(simb, seed, 20), seconds)
+    extra = bench_floorplan(seed) if floorplan else {}
     return {
+        **extra,
         # per wall-clock second
         "laser_scans_per_s": laser,
         "naive_laser_scans_per_s": naive,

@@ -50,6 +50,24 @@ def _run_sim(args: argparse.Namespace) -> int:
     for name, wall, cpu in rows:
         fmt = "{:,.1f}x" if "speed-up" in name else "{:,.0f}"
         print(f"  {name:<{width}}  {fmt.format(r[wall]):>12}  {fmt.format(r[cpu]):>12}")
+    if "floorplan_rooms_total_s" in r:
+        from curinav_ros.bench.sim_bench import FLOORPLAN_RESOLUTION, FLOORPLAN_SIZE
+        from curinav_ros.core.floorplan import FAMILIES
+
+        w, h = FLOORPLAN_SIZE
+        print(
+            f"  generate + index a {w:g} x {h:g} m map ({FLOORPLAN_RESOLUTION:g} m/cell), s: "
+            + ", ".join(f"{f} {r[f'floorplan_{f}_total_s']:.2f}" for f in FAMILIES)
+        )
+        print(
+            "    (generate / World / EpisodeSampler: "
+            + "; ".join(
+                f"{f} {r[f'floorplan_{f}_generate_s']:.2f} / {r[f'floorplan_{f}_world_s']:.2f}"
+                f" / {r[f'floorplan_{f}_sampler_s']:.2f}"
+                for f in FAMILIES
+            )
+            + ")"
+        )
     print(f"  (fast and naive laser agree to {r['laser_max_abs_diff_m']:.1e} m; "
           f"{int(r['cpu_count'])} cores, 1-min load average {r['load_1min_before']:.2f} before the run)")
     return 0

@@ -168,7 +168,7 @@ def generate_plan(
             b.outer_walls()
         grid = b.to_map(name, spec)
         repaired = 0
-        for _ in range(3):
+        for _ in range(6):
             if check_map(grid).ok:
                 return FloorPlan(grid, family, int(seed), attempt, repaired, b.doors, b.clutter)
             grid, filled = _repair(grid)
@@ -190,6 +190,8 @@ def _repair(grid: OccupancyMap) -> tuple[OccupancyMap, int]:
             continue
         main = labels == int(np.argmax(sizes))
         keep &= within(main, r, outside=False)
+        # a region cut off by a pinch but swept from the main region anyway: fill its core
+        keep &= ~((labels >= 0) & ~main)
     fill = ~occ & ~keep
     if not fill.any():
         return grid, 0
