@@ -9,7 +9,7 @@ policy_node:
     scan_topic: "scan"
     # Odometry input (pose in odom_frame)
     odom_topic: "odom"
-    # goal input, PoseStamped in odom_frame
+    # goal input, PoseStamped in odom_frame or a frame TF links to it
     goal_topic: "goal_pose"
     # velocity command output
     cmd_topic: "cmd_vel"
@@ -23,8 +23,10 @@ policy_node:
     goal_tolerance: 0.2
     # a scan or odometry older than this (s) gives a zero Twist ([0.001, 3600])
     scan_timeout: 0.5
-    # the only frame goals are accepted in (no TF here)
+    # frame of odometry; goals in other frames are moved into it by TF
     odom_frame: "odom"
+    # longest wait (s) for the TF of a goal in another frame ([0, 10])
+    tf_timeout: 0.1
     # frame id of TwistStamped commands
     base_frame: "base_link"
     # a reading below range_min is an obstacle at 0 m (REP 117); false: unknown (drivers reporting 0)

@@ -17,6 +17,7 @@ from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import LaserScan
 
 from curinav_ros.core.config import SimConfig
+from curinav_ros.core.frames import FrameError, Pose2D, planar_transform
 from curinav_ros.core.observation import make_observation
 from curinav_ros.core.scan_adapter import ScanAdapter
 from curinav_ros.learning.checkpoint import save_random_policy
@@ -437,6 +438,79 @@ def test_lstm_state_resets_on_each_new_goal_only(model: Path) -> None:
         node._on_goal(m.make_goal(3.0, 2.0, m.to_stamp(3.0), "odom"))
         assert all(torch.count_nonzero(s) == 0 for s in node.policy._state)
         assert node.goal == (3.0, 2.0)
+
+
+class FakeTransforms:
+    """Stands in for tf2_ros behind ros.transforms.TransformSource: T(target <- source) per
+    frame pair, and the lookups asked for."""
+
+    def __init__(self, table: dict[tuple[str, str], Pose2D]) -> None:
+        self.table = table
+        self.asked: list[tuple[str, str, tuple[int, int] | None]] = []
+
+    def lookup(self, target_frame: str, source_frame: str, stamp: tuple[int, int] | None) -> Pose2D:
+        self.asked.append((target_frame, source_frame, stamp))
+        if (target_frame, source_frame) not in self.table:
+            raise FrameError(f"TF has no transform {source_frame} -> {target_frame} (fake)")
+        return self.table[(target_frame, source_frame)]
+
+
+class LogRecorder:
+    def __init__(self) -> None:
+        self.lines: list[tuple[str, str]] = []
+
+    def info(self, text: str, **_: Any) -> None:
+        self.lines.append(("info", text))
+
+    def error(self, text: str, **_: Any) -> None:
+        self.lines.append(("error", text))
+
+    warning = warn = info
+
+
+def test_without_tf2_ros_a_goal_in_another_frame_is_refused_with_the_reason(model: Path) -> None:
+    """Here tf2_ros is not importable (pip wheels): the node says so when it refuses."""
+    with in_process_node(model=str(model)) as node:
+        if node.transforms is not None:
+            pytest.skip("tf2_ros is importable here")
+        log = LogRecorder()
+        node.get_logger = lambda: log
+        node._on_goal(m.make_goal(1.0, 2.0, m.to_stamp(1.0), "map"))
+        assert node.goal is None
+        ((level, text),) = log.lines
+        assert level == "error"
+        assert text.startswith("goal rejected: it is in frame 'map', but this node has no TF"), text
+        assert "tf2_ros is not importable" in text and "odometry frame 'odom'" in text
+
+
+def test_goal_in_map_frame_is_moved_into_odom_by_the_transform_source(model: Path) -> None:
+    """odom at (2, 1) in map turned +90 deg: map (3, 1) is odom (0, -1); looked up at the goal's
+    stamp, the latest transform for a zero stamp; a failed lookup refuses the goal with TF's reason."""
+    odom_from_map = Pose2D(2.0, 1.0, math.pi / 2).inverse()
+    fake = FakeTransforms({("odom", "map"): odom_from_map})
+    with in_process_node(model=str(model)) as node:
+        node.transforms = fake
+        log = LogRecorder()
+        node.get_logger = lambda: log
+        node._on_goal(m.make_goal(3.0, 1.0, m.to_stamp(7.25), "map"))
+        assert node.goal == pytest.approx((0.0, -1.0))
+        assert fake.asked == [("odom", "map", (7, 250_000_000))]
+        assert log.lines[-1] == ("info", "new goal (0.00, -1.00) in odom ((3.00, 1.00) in map, by TF)")
+        node._on_goal(m.make_goal(2.0, 3.0, m.to_stamp(0.0), "map"))  # zero stamp: latest
+        assert fake.asked[-1] == ("odom", "map", None) and node.goal == pytest.approx((2.0, 0.0))
+        node._on_goal(m.make_goal(1.0, 1.0, m.to_stamp(8.0), "odom"))  # odom: no lookup
+        assert len(fake.asked) == 2 and node.goal == (1.0, 1.0)
+        node._on_goal(m.make_goal(5.0, 5.0, m.to_stamp(9.0), "earth"))  # no such transform
+        assert node.goal == (1.0, 1.0)  # refused: the previous goal stays
+        assert log.lines[-1] == (
+            "error", "goal rejected: it is in frame 'earth': TF has no transform earth -> odom (fake)"
+        )
+        # a tilted transform is refused by the frame arithmetic, with its reason
+        node.transforms = type("Tilted", (), {"lookup": lambda self, *a: planar_transform(
+            (0.0, 0.0, 0.0), (math.sin(0.1), 0.0, 0.0, math.cos(0.1))
+        )})()
+        node._on_goal(m.make_goal(5.0, 5.0, m.to_stamp(9.0), "tilted"))
+        assert node.goal == (1.0, 1.0) and "tilted by 11.5 deg" in log.lines[-1][1]
 
 
 def observations_of(node: Any, scans: list[LaserScan]) -> list[np.ndarray]:

@@ -1,12 +1,13 @@
 """policy_node: a trained policy driving a (real or simulated) laser robot to a goal.
 
 Messages in (LaserScan of any shape, Odometry, a goal PoseStamped in the
-odometry frame), the core's plain types in between (ScanAdapter ->
-make_observation -> Policy.act), one of the three discrete commands out as a
-Twist (or TwistStamped): forward = forward_step x rate_hz m/s, turns =
-+-turn_step x rate_hz rad/s, so each command moves the robot one paper step
-per period. A zero Twist goes out when there is no goal, the goal is reached,
-the scan or odometry is older than ``scan_timeout``, or an input is malformed.
+odometry frame, or in any frame TF links to it when tf2_ros is importable), the
+core's plain types in between (ScanAdapter -> make_observation -> Policy.act),
+one of the three discrete commands out as a Twist (or TwistStamped): forward =
+forward_step x rate_hz m/s, turns = +-turn_step x rate_hz rad/s, so each
+command moves the robot one paper step per period. A zero Twist goes out when
+there is no goal, the goal is reached, the scan or odometry is older than
+``scan_timeout``, or an input is malformed.
 
 ``trigger``: ``timer`` (default; a real robot) acts at ``rate_hz`` on the
 latest scan; ``scan`` acts once per new scan as soon as the odometry with the
@@ -27,12 +28,14 @@ from rclpy.node import Node
 from sensor_msgs.msg import LaserScan
 
 from curinav_ros.core.config import TaskConfig
+from curinav_ros.core.frames import FrameError, goal_in_frame, lookup_stamp
 from curinav_ros.core.observation import make_observation
 from curinav_ros.core.scan_adapter import ScanAdapter, ScanAdapterConfig, ScanError, ScanGeometry
 from curinav_ros.core.world import FORWARD, TURN_LEFT, TURN_RIGHT
 from curinav_ros.ros import messages as m
 from curinav_ros.ros import qos
 from curinav_ros.ros.params import ParamSpec, StartupError, declare_parameters, run_node
+from curinav_ros.ros.transforms import TransformSource, make_transform_source
 
 NAME = "policy_node"
 TRIGGERS = ("timer", "scan")
@@ -43,7 +46,7 @@ PARAMS = [
     ParamSpec("model", "", "policy checkpoint (.pt); empty = the bundled Map1 policy"),
     ParamSpec("scan_topic", "scan", "LaserScan input (any beam count and field of view)"),
     ParamSpec("odom_topic", "odom", "Odometry input (pose in odom_frame)"),
-    ParamSpec("goal_topic", "goal_pose", "goal input, PoseStamped in odom_frame"),
+    ParamSpec("goal_topic", "goal_pose", "goal input, PoseStamped in odom_frame or a frame TF links to it"),
     ParamSpec("cmd_topic", "cmd_vel", "velocity command output"),
     ParamSpec("stamped", False, "publish geometry_msgs/TwistStamped instead of Twist"),
     ParamSpec("rate_hz", 10.0, "commands per second; sets the velocities (one step per period)", 0.1, 1000.0),
@@ -57,7 +60,10 @@ PARAMS = [
     ParamSpec(
         "scan_timeout", 0.5, "a scan or odometry older than this (s) gives a zero Twist", 0.001, 3600.0
     ),
-    ParamSpec("odom_frame", "odom", "the only frame goals are accepted in (no TF here)"),
+    ParamSpec("odom_frame", "odom", "frame of odometry; goals in other frames are moved into it by TF"),
+    ParamSpec(
+        "tf_timeout", 0.1, "longest wait (s) for the TF of a goal in another frame", 0.0, 10.0
+    ),
     ParamSpec("base_frame", "base_link", "frame id of TwistStamped commands"),
     ParamSpec(
         "below_min_is_obstacle",
@@ -125,6 +131,8 @@ class PolicyNode(Node):
         self.geometry: ScanGeometry | None = None
         self.last_command: tuple[float, float] = (0.0, 0.0)
         self.last_reason = ""
+        self.transforms: TransformSource | None
+        self.transforms, self.no_tf_reason = make_transform_source(self, p["tf_timeout"])
 
         # Goal readers first: the executor then serves a goal before a scan that arrived with it.
         self.create_subscription(PoseStamped, p["goal_topic"], self._on_goal, qos.LATCHED)
@@ -148,23 +156,35 @@ class PolicyNode(Node):
 
     def _on_goal(self, msg: PoseStamped) -> None:
         frame = msg.header.frame_id
-        if frame != self.p["odom_frame"]:
-            self.get_logger().error(
-                f"goal rejected: it is in frame '{frame}', but this node has no TF and needs goals in the "
-                f"odometry frame '{self.p['odom_frame']}'"
-            )
-            return
+        odom = self.p["odom_frame"]
         try:
-            x, y = m.goal_xy(msg)
+            given = m.goal_xy(msg)
         except m.MessageError as exc:
             self.get_logger().error(f"goal rejected: {exc}")
             return
+        via = ""
+        if frame == odom:
+            x, y = given
+        elif self.transforms is None:
+            self.get_logger().error(
+                f"goal rejected: it is in frame '{frame}', but this node has no TF ({self.no_tf_reason}) "
+                f"and needs goals in the odometry frame '{odom}'"
+            )
+            return
+        else:
+            try:
+                stamp = lookup_stamp(msg.header.stamp.sec, msg.header.stamp.nanosec)
+                x, y = goal_in_frame(given, frame, odom, self.transforms.lookup(odom, frame, stamp))
+            except FrameError as exc:
+                self.get_logger().error(f"goal rejected: it is in frame '{frame}': {exc}")
+                return
+            via = f" (({given[0]:.2f}, {given[1]:.2f}) in {frame}, by TF)"
         if self.goal is not None and abs(x - self.goal[0]) < 1e-6 and abs(y - self.goal[1]) < 1e-6:
             return  # the same goal again (both goal readers, or a republish)
         self.goal = (x, y)
         self.goal_reached = False
         self.policy.reset()
-        self.get_logger().info(f"new goal ({x:.2f}, {y:.2f}) in {frame}")
+        self.get_logger().info(f"new goal ({x:.2f}, {y:.2f}) in {odom}{via}")
         if self.p["trigger"] == "scan" and self._scan_pending():
             self.step()  # the scan that was waiting for a goal
 
