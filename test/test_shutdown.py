@@ -40,12 +40,15 @@ def box_map(tmp_path_factory) -> Path:
     )
 
 
-def write_config(path: Path, box_map: Path, checkpoint_interval_s: float = 3600.0) -> Path:
+def write_config(
+    path: Path, box_map: Path, checkpoint_interval_s: float = 3600.0, eval_interval_s: float = 1.0
+) -> Path:
     path.write_text(
         "variant: shutdown_test\n"
         "a3c: {lr: 1.0e-3, rollout_steps: 10}\n"
         f"run: {{map: '{box_map}', workers: 2, robots_per_worker: 2, total_env_steps: 1000000000,"
-        f" eval_interval_s: 1.0, eval_episodes: 4, checkpoint_interval_s: {checkpoint_interval_s}}}\n"
+        f" eval_interval_s: {eval_interval_s}, eval_episodes: 4,"
+        f" checkpoint_interval_s: {checkpoint_interval_s}}}\n"
     )
     return path
 
@@ -256,6 +259,27 @@ def test_dead_child_ends_the_run_with_a_saved_checkpoint(box_map, tmp_path, vict
     assert "--resume" in output
     assert run.left_behind() == []
     check_resumable(out, run_it=victim == "worker")
+
+
+def test_children_end_soon_after_the_coordinator_is_killed(box_map, tmp_path):
+    """SIGKILL of the coordinator alone: nothing tells the children, yet every
+    worker and the evaluator (here asleep in a 60 s interval) exit within
+    GONE_WITHIN_S."""
+    out = tmp_path / "run"
+    run = Run(out, write_config(tmp_path / "cfg.yaml", box_map, eval_interval_s=60.0))
+    try:
+        end = time.monotonic() + 120
+        while len(run.children()) < 3 or not (out / "config.yaml").is_file():
+            assert run.proc.poll() is None and time.monotonic() < end, "the run never started its children"
+            time.sleep(0.2)
+        time.sleep(3.0)  # the workers are training, the evaluator sleeps
+        os.kill(run.sid, signal.SIGKILL)
+        run.proc.wait(timeout=EXIT_WITHIN_S)
+        assert run.left_behind() == []
+    finally:
+        run.kill()
+        for pid in session_pids(run.sid):
+            os.kill(pid, signal.SIGKILL)
 
 
 def test_group_signal_while_children_start(box_map, tmp_path):

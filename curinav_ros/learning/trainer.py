@@ -12,7 +12,6 @@ those shutdowns bounded.
 from __future__ import annotations
 
 import math
-import os
 import time
 import traceback
 from collections.abc import Callable
@@ -111,8 +110,7 @@ def evaluator_process(
             if average is not None:
                 average.sample(shared.actor_critic, shared.total("updates"))
 
-        parent = os.getppid()
-        while _sleep_unless_stopped(shared, interval, every_tick=sample) and os.getppid() == parent:
+        while _sleep_unless_stopped(shared, interval, every_tick=sample):
             env_steps, updates = shared.total("env_steps"), shared.total("updates")
             if average is None:
                 model.load_state_dict(shared.actor_critic.state_dict())
@@ -129,9 +127,10 @@ def _sleep_unless_stopped(
     shared: SharedTraining, seconds: float, every_tick: Callable[[], None] | None = None
 ) -> bool:
     """Sleep ``seconds`` in ticks of 0.2 s, calling ``every_tick`` after each;
-    False as soon as the stop flag is set."""
+    False as soon as the stop flag is set or the coordinator is gone (killed
+    with SIGKILL, it never sets the flag)."""
     end = time.monotonic() + seconds
-    while not shared.stop_requested():
+    while not shared.should_stop():
         if every_tick is not None:
             every_tick()
         left = end - time.monotonic()

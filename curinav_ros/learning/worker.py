@@ -13,7 +13,7 @@ import time
 import traceback
 from collections.abc import Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import torch
@@ -56,6 +56,10 @@ class SharedTraining:
     counts: torch.Tensor  # (workers + 1, len(COUNTS)) float64, shared memory
     stop_flag: torch.Tensor  # (1,) uint8, shared memory; set by the coordinator only
     lr_scale: torch.Tensor  # (1,) float64, shared memory; set by the coordinator only
+    # The process that built this (the coordinator). Children compare it with
+    # their parent pid: a child that read os.getppid() itself could read it after
+    # the coordinator died (still importing torch) and never notice.
+    coordinator_pid: int = field(default_factory=os.getpid)
 
     @staticmethod
     def make_lr_scale() -> torch.Tensor:
@@ -85,6 +89,10 @@ class SharedTraining:
 
     def stop_requested(self) -> bool:
         return bool(self.stop_flag[0])
+
+    def should_stop(self) -> bool:
+        """For a child: the coordinator asked to stop, or it is gone (SIGKILL)."""
+        return self.stop_requested() or os.getppid() != self.coordinator_pid
 
 
 @dataclass
@@ -279,9 +287,8 @@ class Worker:
             self.icm.load_state_dict(self.shared.icm.state_dict())
 
     def run(self) -> None:
-        parent = os.getppid()
         # Stop with the coordinator: also when it was killed and never set `stop`.
-        while not self.shared.stop_requested() and os.getppid() == parent:
+        while not self.shared.should_stop():
             self.train_once()
 
     def train_once(self) -> None:
