@@ -238,8 +238,8 @@ def test_navsim_runs_on_generated_map(family, tmp_path):
 def test_bench_floorplan_reports_seconds():
     from curinav_ros.bench.sim_bench import bench_floorplan
 
-    r = bench_floorplan()
-    for family in FAMILIES:
+    r = bench_floorplan(families=("hall",))  # the cheapest; `curinav bench sim` runs all three
+    for family in ("hall",):
         total = r[f"floorplan_{family}_total_s"]
         parts = sum(r[f"floorplan_{family}_{p}_s"] for p in ("generate", "world", "sampler"))
         assert 0 < total < 60 and total == pytest.approx(parts)

@@ -80,14 +80,14 @@ def _stepper(sim: NavSim, seed: int, chunk: int) -> Callable[[], int]:
     return run
 
 
-def bench_floorplan(seed: int = 0) -> dict[str, float]:
+def bench_floorplan(seed: int = 0, families: tuple[str, ...] = FAMILIES) -> dict[str, float]:
     """Seconds to generate a 40 x 30 m map of each family and index it for the simulator:
     ``World`` (wall segments, laser index, pymunk space) and ``EpisodeSampler`` (the
     robot's clear cells and their regions), i.e. what a worker does to switch maps."""
     generate_floorplan("rooms", 4.0, 3.0, 0.05, seed)  # warm-up: numba kernels compiled or loaded
     World(generate_floorplan("angled", 4.0, 3.0, 0.05, seed))
     out: dict[str, float] = {}
-    for family in FAMILIES:
+    for family in families:
         t0 = time.perf_counter()
         grid = generate_floorplan(family, *FLOORPLAN_SIZE, FLOORPLAN_RESOLUTION, seed)
         t1 = time.perf_counter()

@@ -179,20 +179,25 @@ def generate_plan(
 
 
 def _repair(grid: OccupancyMap) -> tuple[OccupancyMap, int]:
-    """Fill free cells not swept by the robot from its main region, or reached only
-    through openings narrower than 0.45 m."""
+    """Fill what fails the checks: free space the robot cannot reach from its main
+    region, or reaches only through openings narrower than 0.45 m. Corners the disc
+    cannot sweep, which the checks accept, stay free."""
     occ = grid.occupied
     d2 = distance_sq(occ)
-    keep = ~occ
-    for r in (robot_cells(grid.resolution), opening_cells(grid.resolution)):
+    fill = np.zeros_like(occ)
+    rp = robot_cells(grid.resolution)
+    for r, deep in ((rp, d2 > (rp + 1) ** 2), (opening_cells(grid.resolution), None)):
         labels, sizes = components(d2 > r * r)
         if sizes.size == 0:
             continue
         main = labels == int(np.argmax(sizes))
-        keep &= within(main, r, outside=False)
-        # a region cut off by a pinch but swept from the main region anyway: fill its core
-        keep &= ~((labels >= 0) & ~main)
-    fill = ~occ & ~keep
+        cut_off = (labels >= 0) & ~main  # cores of regions apart from the main one
+        uncovered = ~occ & ~within(main, r, outside=False)
+        seeds = cut_off | (uncovered & deep) if deep is not None else cut_off
+        parts, _ = components(uncovered)
+        bad = np.unique(parts[seeds & uncovered])
+        fill |= cut_off | np.isin(parts, bad[bad >= 0])
+    fill &= ~occ
     if not fill.any():
         return grid, 0
     occupied = occ | fill
@@ -420,13 +425,16 @@ class _Builder:
         rng = self.rng
         stack = [(root, 0)]
         min_room = 1.3 if not angled else 1.6
-        closet = 0.9
+        closet = 0.9 if not angled else 1.4  # slanted slivers thinner than this are useless
+        areas = (6.0, 30.0) if not angled else (10.0, 45.0)
         while stack:
             poly, depth = stack.pop()
             area = _area(poly)
             width = _min_width(poly)
-            target = float(rng.uniform(6.0, 30.0)) if depth else 0.0
-            if area < target or width < 2 * closet + self.t_in or depth > 40:
+            target = float(rng.uniform(*areas)) if depth else 0.0
+            ext = poly.max(axis=0) - poly.min(axis=0)
+            long_thin = float(np.hypot(*ext)) > 4.0 * width and width > 2 * min_room
+            if (area < target and not long_thin) or width < 2 * closet + self.t_in or depth > 40:
                 continue
             done = False
             for _ in range(12):
@@ -434,7 +442,8 @@ class _Builder:
                 proj = poly @ n
                 lo, hi = float(proj.min()), float(proj.max())
                 span = hi - lo
-                corridor = width > 5.0 and rng.random() < (0.7 if depth < 3 else 0.25)
+                p_corridor = (0.7 if depth < 3 else 0.25) if not angled else (0.5 if depth < 2 else 0.1)
+                corridor = width > 5.0 and rng.random() < p_corridor
                 cw = float(rng.uniform(1.0, 2.0)) if corridor else 0.0
                 if rng.random() < 0.2 and span > 2 * min_room + closet:
                     off = closet + float(rng.uniform(0.0, 0.5))  # a closet on one side
