@@ -120,6 +120,12 @@ def test_run_directory_holds_what_the_readme_lists(trained):
     assert rows and list(rows[0]) == PROGRESS_FIELDS
     for row in rows:
         assert all(math.isfinite(float(row[k])) for k in ("env_steps", "updates", "success_ratio"))
+        for ratio in ("turn_ratio", "intrinsic_clip_ratio", "train_success_ratio"):
+            assert 0.0 <= float(row[ratio]) <= 1.0 or math.isnan(float(row[ratio])), (ratio, row)
+        length = float(row["train_episode_steps"])
+        assert math.isnan(length) or 1.0 <= length <= cfg.sim.task.max_steps_train
+    # the run learned to drive: not every action a turn in place
+    assert 0.0 < float(rows[-1]["turn_ratio"]) < 1.0
     assert [int(r["env_steps"]) for r in rows] == sorted(int(r["env_steps"]) for r in rows)
     best = load_checkpoint(out / "best.pt")
     assert best["counters"]["best_success"] == max(float(r["success_ratio"]) for r in rows)
@@ -257,3 +263,21 @@ def test_validation_success_drops_the_learning_rates_once_and_resume_keeps_it(bo
     assert float(resumed.shared.lr_scale[0]) == 0.25
     fresh = Trainer(cfg, tmp_path / "other")
     assert float(fresh.shared.lr_scale[0]) == 1.0
+
+
+def test_resumed_run_keeps_the_columns_its_progress_file_started_with(box, tmp_path):
+    """A run started by a version with fewer progress.csv columns resumes with
+    rows that still match its header."""
+    out = tmp_path / "run"
+    cfg = small_config(box, steps=20_000, eval_interval_s=1.0, eval_episodes=3)
+    assert Trainer(cfg, out).run(progress=False) == 0
+    old_fields = PROGRESS_FIELDS[:10]
+    with (out / "progress.csv").open(newline="") as f:
+        rows = list(csv.DictReader(f))
+    (out / "progress.csv").write_text(
+        ",".join(old_fields) + "\n" + "".join(",".join(r[k] for k in old_fields) + "\n" for r in rows)
+    )
+    assert Trainer(cfg, out, resume=True, total_env_steps=40_000).run(progress=False) == 0
+    lines = (out / "progress.csv").read_text().splitlines()
+    assert len(lines) > len(rows) + 1
+    assert all(len(line.split(",")) == len(old_fields) for line in lines)

@@ -57,6 +57,9 @@ PROGRESS_FIELDS = [
     # outcomes of the training episodes (stochastic policy) since the last row
     "train_success_ratio",
     "train_collision_ratio",
+    "train_episode_steps",  # mean length of those episodes
+    "turn_ratio",  # turn actions / all actions in training
+    "intrinsic_clip_ratio",  # transitions whose R_i was clipped / all
 ]
 CHECKPOINT = "checkpoint.pt"
 BEST = "best.pt"
@@ -201,7 +204,9 @@ class Trainer:
     def _append_progress(self, row: dict[str, float]) -> None:
         path = self.out / "progress.csv"
         text = path.read_text() if path.is_file() else ",".join(PROGRESS_FIELDS) + "\n"
-        line = ",".join(_fmt(row[k]) for k in PROGRESS_FIELDS) + "\n"
+        # A run resumed from an older version keeps the columns it started with.
+        fields = text.split("\n", 1)[0].split(",")
+        line = ",".join(_fmt(row.get(k, math.nan)) for k in fields) + "\n"
         atomic_write_bytes(path, lambda f: f.write((text + line).encode()))
 
     def _log(self, line: str) -> None:
@@ -317,6 +322,9 @@ class Trainer:
             "mean_intrinsic_reward": ri_sum / ri_n if ri_n else math.nan,
             "train_success_ratio": st["episodes_reached"] / ended if ended else math.nan,
             "train_collision_ratio": st["episodes_collided"] / ended if ended else math.nan,
+            "train_episode_steps": st["episode_steps"] / ended if ended else math.nan,
+            "turn_ratio": st["turns"] / ent_n if ent_n else math.nan,
+            "intrinsic_clip_ratio": st["intrinsic_clipped"] / ri_n if ri_n else math.nan,
         }
         self._append_progress(row)
         success = row["success_ratio"]

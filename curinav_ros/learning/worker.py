@@ -20,6 +20,7 @@ import torch
 import torch.nn.functional as F
 
 from curinav_ros.core.sim import NavSim
+from curinav_ros.core.world import FORWARD
 from curinav_ros.learning.config import TrainConfig
 from curinav_ros.learning.losses import a3c_loss, icm_loss, intrinsic_reward, n_step_returns
 from curinav_ros.learning.networks import ICM, ActorCritic, LstmState, step_inference
@@ -38,6 +39,9 @@ COUNTS = (
     "entropy_steps",
     "intrinsic_sum",
     "intrinsic_steps",
+    "intrinsic_clipped",  # transitions whose R_i hit icm.intrinsic_clip
+    "episode_steps",  # summed length of the ended training episodes
+    "turns",  # turn actions taken (a turn in place costs r_position)
 )
 _C = {name: i for i, name in enumerate(COUNTS)}
 # Where a worker's time goes, as `curinav bench train --breakdown` reports it.
@@ -186,6 +190,7 @@ class Worker:
                 row[_C["episodes"]] += int(done.sum())
                 row[_C["episodes_reached"]] += int(r.info["reached"].sum())
                 row[_C["episodes_collided"]] += int(r.info["collided"].sum())
+                row[_C["episode_steps"]] += int(r.info["steps"][done].sum())
             else:
                 self.obs = step_obs
             self.starts = torch.from_numpy(done).float()
@@ -251,9 +256,11 @@ class Worker:
         row[_C["updates"]] += 1
         row[_C["entropy_sum"]] += float(loss.entropy.detach()) * b
         row[_C["entropy_steps"]] += t * b
+        row[_C["turns"]] += int((ro.actions != FORWARD).sum())
         if self.icm is not None:
             row[_C["intrinsic_sum"]] += float(r_i.sum())
             row[_C["intrinsic_steps"]] += t * b
+            row[_C["intrinsic_clipped"]] += int((r_i >= icm_cfg.lambda_i * icm_cfg.intrinsic_clip).sum())
 
     @classmethod
     def _apply(
