@@ -120,6 +120,7 @@ def test_run_directory_holds_what_the_readme_lists(trained):
     assert rows and list(rows[0]) == PROGRESS_FIELDS
     for row in rows:
         assert all(math.isfinite(float(row[k])) for k in ("env_steps", "updates", "success_ratio"))
+        assert 0.0 <= float(row["spl"]) <= float(row["success_ratio"])
         for ratio in ("turn_ratio", "intrinsic_clip_ratio", "train_success_ratio"):
             assert 0.0 <= float(row[ratio]) <= 1.0 or math.isnan(float(row[ratio])), (ratio, row)
         length = float(row["train_episode_steps"])
@@ -271,7 +272,7 @@ def test_resumed_run_keeps_the_columns_its_progress_file_started_with(box, tmp_p
     out = tmp_path / "run"
     cfg = small_config(box, steps=20_000, eval_interval_s=1.0, eval_episodes=3)
     assert Trainer(cfg, out).run(progress=False) == 0
-    old_fields = PROGRESS_FIELDS[:10]
+    old_fields = [f for f in PROGRESS_FIELDS[:11] if f != "spl"]  # the columns before SPL
     with (out / "progress.csv").open(newline="") as f:
         rows = list(csv.DictReader(f))
     (out / "progress.csv").write_text(

@@ -52,6 +52,7 @@ PROGRESS_FIELDS = [
     "avg_reward",
     "avg_steps",
     "success_ratio",
+    "spl",  # success weighted by path length (SPEC.md, Beyond the paper), 0-1
     "policy_entropy",
     "mean_intrinsic_reward",
     # outcomes of the training episodes (stochastic policy) since the last row
@@ -318,6 +319,7 @@ class Trainer:
             "avg_reward": summary["reward_mean"],
             "avg_steps": summary["steps_mean"],
             "success_ratio": summary["success_pct"] / 100.0,
+            "spl": summary["spl_pct"] / 100.0,
             "policy_entropy": ent_sum / ent_n if ent_n else math.nan,
             "mean_intrinsic_reward": ri_sum / ri_n if ri_n else math.nan,
             "train_success_ratio": st["episodes_reached"] / ended if ended else math.nan,
