@@ -563,14 +563,15 @@ class _Builder:
                     a = b + gap
                 c += depth + aisle
         # pillars on a grid, where they keep clear of everything
-        pitch = float(rng.uniform(4.0, 8.0))
+        pitch = min(float(rng.uniform(4.0, 8.0)), max(2.0, w / 2))  # small halls get a pillar too
         size = float(rng.uniform(0.3, 0.6))
         free_d2 = distance_sq(self.occ)
-        need = ((1.0 + size) / self.res) ** 2
-        px = ix0 + float(rng.uniform(1.0, pitch))
-        while px < ix1 - 1.0:
-            py = self.y0 + t + pitch / 2
-            while py < self.y1 - t - 1.0:
+        need = ((0.8 + 0.75 * size) / self.res) ** 2  # > 0.8 m of floor around each pillar
+        px = ix0 + (w / 2 if w < 2 * pitch else float(rng.uniform(1.0, pitch)))
+        hy = self.y1 - self.y0 - 2 * t
+        while px < ix1 - 0.8:
+            py = self.y0 + t + (hy / 2 if hy < 2 * pitch else pitch / 2)
+            while py < self.y1 - t - 0.8:
                 c, r = int(px / self.res), int(py / self.res)
                 if 0 <= r < self.rows and 0 <= c < self.cols and free_d2[r, c] > need:
                     self.rect(px - size / 2, py - size / 2, px + size / 2, py + size / 2)
