@@ -81,25 +81,30 @@ def _stepper(sim: NavSim, seed: int, chunk: int) -> Callable[[], int]:
 
 
 def bench_floorplan(seed: int = 0, families: tuple[str, ...] = FAMILIES) -> dict[str, float]:
-    """Seconds to generate a 40 x 30 m map of each family and index it for the simulator:
-    ``World`` (wall segments, laser index, pymunk space) and ``EpisodeSampler`` (the
-    robot's clear cells and their regions), i.e. what a worker does to switch maps."""
+    """Seconds (wall clock, and CPU time of this process: ``*_cpu_s``) to generate a
+    40 x 30 m map of each family and index it for the simulator: ``World`` (wall
+    segments, laser index, pymunk space) and ``EpisodeSampler`` (the robot's clear
+    cells and their regions), i.e. what a worker does to switch maps."""
     generate_floorplan("rooms", 4.0, 3.0, 0.05, seed)  # warm-up: numba kernels compiled or loaded
     World(generate_floorplan("angled", 4.0, 3.0, 0.05, seed))
     out: dict[str, float] = {}
     for family in families:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         grid = generate_floorplan(family, *FLOORPLAN_SIZE, FLOORPLAN_RESOLUTION, seed)
-        t1 = time.perf_counter()
+        t1, c1 = time.perf_counter(), time.process_time()
         config = SimConfig()
         World(grid, config.robot, config.laser)
-        t2 = time.perf_counter()
+        t2, c2 = time.perf_counter(), time.process_time()
         EpisodeSampler(grid, config.robot, config.task)
-        t3 = time.perf_counter()
+        t3, c3 = time.perf_counter(), time.process_time()
         out[f"floorplan_{family}_generate_s"] = t1 - t0
         out[f"floorplan_{family}_world_s"] = t2 - t1
         out[f"floorplan_{family}_sampler_s"] = t3 - t2
         out[f"floorplan_{family}_total_s"] = t3 - t0
+        out[f"floorplan_{family}_generate_cpu_s"] = c1 - c0
+        out[f"floorplan_{family}_world_cpu_s"] = c2 - c1
+        out[f"floorplan_{family}_sampler_cpu_s"] = c3 - c2
+        out[f"floorplan_{family}_total_cpu_s"] = c3 - c0  # on a shared machine, the steadier figure
     return out
 
 

@@ -57,7 +57,10 @@ def _run_sim(args: argparse.Namespace) -> int:
         w, h = FLOORPLAN_SIZE
         print(
             f"  generate + index a {w:g} x {h:g} m map ({FLOORPLAN_RESOLUTION:g} m/cell), s: "
-            + ", ".join(f"{f} {r[f'floorplan_{f}_total_s']:.2f}" for f in FAMILIES)
+            + ", ".join(
+                f"{f} {r[f'floorplan_{f}_total_s']:.2f} ({r[f'floorplan_{f}_total_cpu_s']:.2f} CPU s)"
+                for f in FAMILIES
+            )
         )
         print(
             "    (generate / World / EpisodeSampler: "
