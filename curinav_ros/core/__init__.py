@@ -8,7 +8,10 @@ from curinav_ros.core.config import (
     SimConfig,
     TaskConfig,
 )
-from curinav_ros.core.maps import MapError, OccupancyMap, load_map, resolve_map_path
+from curinav_ros.core.floorplan import FAMILIES as FLOORPLAN_FAMILIES
+from curinav_ros.core.floorplan import generate_floorplan
+from curinav_ros.core.mapcheck import check_map
+from curinav_ros.core.maps import MapError, OccupancyMap, load_map, resolve_map_path, save_map
 from curinav_ros.core.observation import make_observation, observation_size
 from curinav_ros.core.sim import NavSim, StepResult
 from curinav_ros.core.task import Episode, EpisodeSampler, compute_reward
@@ -20,6 +23,7 @@ __all__ = [
     "NUM_ACTIONS",
     "TURN_LEFT",
     "TURN_RIGHT",
+    "FLOORPLAN_FAMILIES",
     "ConfigError",
     "Episode",
     "EpisodeSampler",
@@ -33,9 +37,12 @@ __all__ = [
     "StepResult",
     "TaskConfig",
     "World",
+    "check_map",
     "compute_reward",
+    "generate_floorplan",
     "load_map",
     "make_observation",
     "observation_size",
     "resolve_map_path",
+    "save_map",
 ]
