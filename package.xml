@@ -12,10 +12,12 @@
        Checked against ros/rosdistro at commit 8468e88 (2026-08-22) for Jazzy:
        jazzy/distribution.yaml: rclpy ament_index_python sensor_msgs geometry_msgs nav_msgs
          std_msgs std_srvs rosgraph_msgs tf2_ros_py tf2_msgs launch launch_ros ament_copyright
+         visualization_msgs
        rosdep/python.yaml: python3-numpy python3-yaml python3-matplotlib python3-numba
          python3-gymnasium-pip python3-pytest
        Without a key here (declared in setup.py; the README's one pip line installs them):
          pymunk: rosdistro has no key for it;
+         rosbags (sim_node record:=, curinav replay): pip, like pymunk (a key was not looked up);
          torch==2.13.0 (the CPU build): python3-pytorch-pip installs an unpinned torch plus
          torchvision from PyPI (the CUDA build), python3-torch the distribution's own version. -->
   <exec_depend>rclpy</exec_depend>
@@ -24,6 +26,7 @@
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
+  <exec_depend>visualization_msgs</exec_depend>  <!-- sim_node: markers -->
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>tf2_ros_py</exec_depend>  <!-- policy_node: goals in other frames -->

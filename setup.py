@@ -45,6 +45,7 @@ INSTALL_REQUIRES = [
     "gymnasium",
     "pyyaml",
     "matplotlib",
+    "rosbags",  # rosbag2 bags (MCAP, sqlite3): sim_node record:=, curinav replay
 ]
 TEST_REQUIRES = ["pytest", "ruff", "colcon-common-extensions", "colcon-ros"]  # test_colcon builds for real
 

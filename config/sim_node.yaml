@@ -31,3 +31,7 @@ sim_node:
     base_frame: "base_link"
     # frame id of the LaserScan (at the robot centre)
     scan_frame: "base_scan"
+    # rosbag2 bag to write (MCAP): a directory, or a single FILE.mcap; empty = no recording
+    record: ""
+    # markers published at most this often (Hz, wall clock)
+    marker_rate: 10.0

@@ -229,6 +229,10 @@ def run_demo(args: argparse.Namespace) -> int:
         "max_steps": args.max_steps,
         "seed": args.seed,
     }
+    record = demo_bag_path(args)
+    if record is not None:
+        record.unlink(missing_ok=True)  # the previous demo's recording
+        sim_params["record"] = str(record)
     policy_params = {"model": args.model, "trigger": "scan", "rate_hz": 10.0, "use_sim_time": True}
     model = args.model or "bundled Map1 policy"
     print(
@@ -251,6 +255,8 @@ def run_demo(args: argparse.Namespace) -> int:
     if rec.episodes:
         plot(rec, args.map, Path(args.out))
         print(f"trajectories: {args.out}", flush=True)
+    if record is not None and record.is_file():
+        print(f"recording: {record} (curinav replay {record})", flush=True)
     if not ok:
         for proc in (p for p in (sim, policy) if p is not None):
             tail = "\n".join(proc.log().splitlines()[-8:])
@@ -266,12 +272,24 @@ def run_demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def demo_bag_path(args: argparse.Namespace) -> Path | None:
+    """Where sim_node records the demo (MCAP): ``--record``, by default demo.mcap beside the PNG."""
+    if args.record is None:
+        return Path(args.out).parent / "demo.mcap"
+    return Path(args.record) if args.record else None
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="curinav-demo", description=__doc__.split("\n\n")[0])
     parser.add_argument("--episodes", type=int, default=20, help="episodes to run (default 20)")
     parser.add_argument("--map", default="map1", help="bundled map or map_server YAML (default map1)")
     parser.add_argument("--model", default="", help="policy checkpoint (default: the bundled Map1 policy)")
     parser.add_argument("--out", default="demo_trajectories.png", help="PNG of the trajectories")
+    parser.add_argument(
+        "--record",
+        default=None,
+        help="rosbag2 recording of sim_node (MCAP; default demo.mcap beside --out; '' = none)",
+    )
     parser.add_argument("--seed", type=int, default=0, help="episode seed of sim_node (default 0)")
     parser.add_argument(
         "--max-steps",

@@ -25,7 +25,7 @@ KEY_OF = {
     "numba": "python3-numba",
     "gymnasium": "python3-gymnasium-pip",
 }
-PIP_ONLY = {"torch", "pymunk"}  # no usable key: the README's pip line
+PIP_ONLY = {"torch", "pymunk", "rosbags"}  # no usable key: the README's pip line
 
 
 def package_keys() -> list[str]:

@@ -31,6 +31,9 @@ class Policy:
         self.sim_config = sim_config
         self.source = source
         self._state = model.initial_state(1)
+        # The last act()'s action probabilities (softmax of the logits) and value estimate.
+        self.last_probs = np.zeros(model.spec.num_actions, dtype=np.float32)
+        self.last_value = 0.0
 
     @classmethod
     def load(cls, path: str | Path | None = None) -> Policy:
@@ -56,5 +59,7 @@ class Policy:
         obs = np.asarray(obs, dtype=np.float32)
         if obs.shape != (self.obs_size,):
             raise ValueError(f"observation has shape {obs.shape}, the model needs ({self.obs_size},)")
-        logits, _, self._state = self.model(torch.from_numpy(obs).unsqueeze(0), self._state)
+        logits, value, self._state = self.model(torch.from_numpy(obs).unsqueeze(0), self._state)
+        self.last_probs = torch.softmax(logits[0], dim=0).numpy()
+        self.last_value = float(value[0])
         return int(logits.argmax(dim=1).item())

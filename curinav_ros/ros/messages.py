@@ -16,7 +16,8 @@ from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PoseStamped, TransformStamped, Twist, TwistStamped
 from nav_msgs.msg import OccupancyGrid, Odometry
 from sensor_msgs.msg import LaserScan
-from std_msgs.msg import String
+from std_msgs.msg import Float32MultiArray, MultiArrayDimension, String
+from visualization_msgs.msg import Marker, MarkerArray
 
 from curinav_ros.core.config import LaserConfig
 from curinav_ros.core.maps import OccupancyMap
@@ -189,3 +190,68 @@ def parse_episode(msg: String) -> dict[str, Any]:
     if not isinstance(record, dict) or record.get("outcome") not in OUTCOMES:
         raise MessageError(f"not an episode record: {msg.data[:80]!r}")
     return record
+
+
+# -- RViz / Foxglove ------------------------------------------------------------
+MARKER_NS = "curinav"
+ROBOT_MARKER, HEADING_MARKER, GOAL_MARKER, PATH_MARKER = 0, 1, 2, 3
+
+
+def _marker(kind: int, marker_id: int, stamp: Time, frame_id: str, rgba: tuple[float, ...]) -> Marker:
+    mk = Marker()
+    mk.header.stamp = stamp
+    mk.header.frame_id = frame_id
+    mk.ns = MARKER_NS
+    mk.id = marker_id
+    mk.type = kind
+    mk.action = Marker.ADD
+    mk.pose.orientation.w = 1.0
+    mk.color.r, mk.color.g, mk.color.b, mk.color.a = (float(v) for v in rgba)
+    return mk
+
+
+def make_markers(
+    pose: np.ndarray,
+    robot_radius: float,
+    goal: tuple[float, float],
+    goal_radius: float,
+    path: list[tuple[float, float]],
+    stamp: Time,
+    frame_id: str,
+) -> MarkerArray:
+    """The robot's footprint (a disc and a heading arrow), the goal disc of ``goal_radius``
+    and the episode's path so far (a line strip), all in ``frame_id``."""
+    from geometry_msgs.msg import Point
+
+    x, y, yaw = float(pose[0]), float(pose[1]), float(pose[2])
+    robot = _marker(Marker.CYLINDER, ROBOT_MARKER, stamp, frame_id, (0.1, 0.4, 0.9, 0.8))
+    robot.pose.position.x, robot.pose.position.y, robot.pose.position.z = x, y, 0.025
+    robot.scale.x = robot.scale.y = 2.0 * float(robot_radius)
+    robot.scale.z = 0.05
+    heading = _marker(Marker.ARROW, HEADING_MARKER, stamp, frame_id, (1.0, 1.0, 1.0, 1.0))
+    heading.pose.position.x, heading.pose.position.y, heading.pose.position.z = x, y, 0.06
+    o = heading.pose.orientation
+    o.x, o.y, o.z, o.w = quaternion_from_yaw(yaw)
+    heading.scale.x, heading.scale.y, heading.scale.z = 1.5 * float(robot_radius), 0.02, 0.02
+    target = _marker(Marker.CYLINDER, GOAL_MARKER, stamp, frame_id, (0.1, 0.8, 0.2, 0.5))
+    target.pose.position.x, target.pose.position.y, target.pose.position.z = goal[0], goal[1], 0.01
+    target.scale.x = target.scale.y = 2.0 * float(goal_radius)
+    target.scale.z = 0.02
+    line = _marker(Marker.LINE_STRIP, PATH_MARKER, stamp, frame_id, (0.9, 0.5, 0.1, 0.9))
+    line.scale.x = 0.015
+    line.points = [Point(x=float(px), y=float(py), z=0.0) for px, py in path]
+    return MarkerArray(markers=[robot, heading, target, line])
+
+
+POLICY_STATE_LABELS = ("p_forward", "p_left", "p_right", "value")
+
+
+def make_policy_state(probs: np.ndarray, value: float) -> Float32MultiArray:
+    """[p_forward, p_left, p_right, value] of one decision (labels in the layout)."""
+    msg = Float32MultiArray()
+    data = [float(p) for p in probs] + [float(value)]
+    msg.layout.dim = [
+        MultiArrayDimension(label=",".join(POLICY_STATE_LABELS), size=len(data), stride=len(data))
+    ]
+    msg.data = array.array("f", data)
+    return msg

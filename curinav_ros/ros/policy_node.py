@@ -7,7 +7,13 @@ one of the three discrete commands out as a Twist (or TwistStamped): forward =
 forward_step x rate_hz m/s, turns = +-turn_step x rate_hz rad/s, so each
 command moves the robot one paper step per period. A zero Twist goes out when
 there is no goal, the goal is reached, the scan or odometry is older than
-``scan_timeout``, or an input is malformed.
+``scan_timeout``, or an input is malformed. Each command the policy chose is
+followed by its action probabilities and value estimate on ``policy_state``
+(std_msgs/Float32MultiArray: p_forward, p_left, p_right, value).
+
+The callbacks (``_on_goal``, ``_on_odom``, ``_on_scan``, ``step``) need no
+running graph: ``curinav replay`` calls them on the messages of a bag, with
+``_now`` replaced by the bag's clock.
 
 ``trigger``: ``timer`` (default; a real robot) acts at ``rate_hz`` on the
 latest scan; ``scan`` acts once per new scan as soon as the odometry with the
@@ -26,6 +32,7 @@ from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import LaserScan
+from std_msgs.msg import Float32MultiArray
 
 from curinav_ros.core.config import TaskConfig
 from curinav_ros.core.frames import FrameError, goal_in_frame, lookup_stamp
@@ -83,6 +90,7 @@ TOPICS = [
     ("sub", "odom", "nav_msgs/Odometry", qos.DESCRIPTIONS["SENSOR_READER"]),
     ("sub", "goal_pose", "geometry_msgs/PoseStamped", "two readers: transient local + volatile (RViz)"),
     ("pub", "cmd_vel", "geometry_msgs/Twist[Stamped]", qos.DESCRIPTIONS["COMMAND"]),
+    ("pub", "policy_state", "std_msgs/Float32MultiArray", qos.DESCRIPTIONS["POLICY_STATE"]),
 ]
 
 
@@ -142,6 +150,7 @@ class PolicyNode(Node):
         self.cmd_pub = self.create_publisher(
             TwistStamped if p["stamped"] else Twist, p["cmd_topic"], qos.COMMAND
         )
+        self.state_pub = self.create_publisher(Float32MultiArray, "policy_state", qos.POLICY_STATE)
         if p["trigger"] == "timer":
             self.create_timer(1.0 / rate, self.step)
         self.get_logger().info(
@@ -280,6 +289,8 @@ class PolicyNode(Node):
         self.last_command, self.last_reason = (linear, angular), reason
         stamp = self.get_clock().now().to_msg()
         self.cmd_pub.publish(m.make_twist(linear, angular, self.p["stamped"], stamp, self.p["base_frame"]))
+        if not reason:
+            self.state_pub.publish(m.make_policy_state(self.policy.last_probs, self.policy.last_value))
 
 
 def main(argv: list[str] | None = None) -> int:

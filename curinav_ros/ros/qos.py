@@ -8,6 +8,7 @@
   node (or RViz) that starts late still gets the current map and goal.
 - Goals are also read through a second, volatile reader: RViz's "2D Goal
   Pose" tool publishes volatile, which a transient-local reader would not match.
+- Markers: reliable, depth 5 (RViz's default reader is reliable).
 - Commands and episode outcomes: reliable, volatile; one lost command would
   stall the lockstep simulator, and every outcome must reach the demo.
 """
@@ -39,6 +40,8 @@ GOAL_LIVE = QoSProfile(
 )
 COMMAND = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE)
 EPISODE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.RELIABLE)
+MARKERS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5, reliability=ReliabilityPolicy.RELIABLE)
+POLICY_STATE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE)
 CLOCK = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE)
 
 DESCRIPTIONS = {
@@ -49,5 +52,7 @@ DESCRIPTIONS = {
     "GOAL_LIVE": "reliable, volatile, depth 10",
     "COMMAND": "reliable, depth 10",
     "EPISODE": "reliable, depth 100",
+    "MARKERS": "reliable, depth 5",
+    "POLICY_STATE": "reliable, depth 10",
     "CLOCK": "reliable, depth 1",
 }

@@ -3,7 +3,11 @@
 Publishes ``scan`` (LaserScan), ``odom`` (Odometry odom -> base_link), the
 episode goal on ``goal_pose`` (PoseStamped, odom frame, transient local),
 ``map`` (OccupancyGrid, transient local), ``episode`` (one JSON line per
-finished episode) and, in lockstep mode, ``/clock``. Subscribes ``cmd_vel``.
+finished episode), ``markers`` (MarkerArray for RViz / Foxglove: the robot's
+footprint, the goal with its radius, the episode's path so far) and, in
+lockstep mode, ``/clock``. Subscribes ``cmd_vel``. ``record:=PATH`` writes
+what it publishes and the commands it receives into a rosbag2 bag (MCAP
+storage, ``ros/bag.py``).
 
 Timing (parameter ``mode``):
 
@@ -40,12 +44,14 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
+from visualization_msgs.msg import MarkerArray
 
 from curinav_ros.core.config import ConfigError, SimConfig, TaskConfig
 from curinav_ros.core.maps import MapError
 from curinav_ros.core.sim import NavSim
 from curinav_ros.ros import messages as m
 from curinav_ros.ros import qos
+from curinav_ros.ros.bag import BagError, BagRecorder
 from curinav_ros.ros.params import ParamSpec, StartupError, declare_parameters, run_node
 
 NAME = "sim_node"
@@ -81,13 +87,21 @@ PARAMS = [
     ParamSpec("odom_frame", "odom", "frame of odometry and goals"),
     ParamSpec("base_frame", "base_link", "robot frame (odometry child frame)"),
     ParamSpec("scan_frame", "base_scan", "frame id of the LaserScan (at the robot centre)"),
+    ParamSpec(
+        "record",
+        "",
+        "rosbag2 bag to write (MCAP): a directory, or a single FILE.mcap; empty = no recording",
+    ),
+    ParamSpec("marker_rate", 10.0, "markers published at most this often (Hz, wall clock)", 0.1, 1000.0),
 ]
+RECORDED = ("scan", "odom", "goal_pose", "cmd_vel", "episode", "map")  # topics in a record:= bag
 TOPICS = [
     ("pub", "scan", "sensor_msgs/LaserScan", qos.DESCRIPTIONS["SCAN"]),
     ("pub", "odom", "nav_msgs/Odometry", qos.DESCRIPTIONS["ODOM"]),
     ("pub", "goal_pose", "geometry_msgs/PoseStamped", qos.DESCRIPTIONS["LATCHED"]),
     ("pub", "map", "nav_msgs/OccupancyGrid", qos.DESCRIPTIONS["LATCHED"]),
     ("pub", "episode", "std_msgs/String (JSON)", qos.DESCRIPTIONS["EPISODE"]),
+    ("pub", "markers", "visualization_msgs/MarkerArray", qos.DESCRIPTIONS["MARKERS"]),
     ("pub", "/clock", "rosgraph_msgs/Clock (lockstep)", qos.DESCRIPTIONS["CLOCK"]),
     ("sub", "cmd_vel", "geometry_msgs/Twist[Stamped]", qos.DESCRIPTIONS["COMMAND"]),
     ("sub", "goal_pose", "geometry_msgs/PoseStamped", qos.DESCRIPTIONS["GOAL_LIVE"] + " (user goals)"),
@@ -120,6 +134,7 @@ class SimNode(Node):
         self.goal_pub = self.create_publisher(PoseStamped, "goal_pose", qos.LATCHED)
         self.map_pub = self.create_publisher(OccupancyGrid, "map", qos.LATCHED)
         self.episode_pub = self.create_publisher(String, "episode", qos.EPISODE)
+        self.marker_pub = self.create_publisher(MarkerArray, "markers", qos.MARKERS)
         self.clock_pub = self.create_publisher(Clock, "/clock", qos.CLOCK) if self.lockstep else None
         self.tf_pub = self.create_publisher(TFMessage, "/tf", qos.ODOM) if TFMessage else None
         self.tf_static_pub = (
@@ -127,7 +142,13 @@ class SimNode(Node):
         )
 
         cmd_type = TwistStamped if p["stamped"] else Twist
-        self.create_subscription(cmd_type, "cmd_vel", self._on_cmd, qos.COMMAND)
+        self.cmd_sub = self.create_subscription(cmd_type, "cmd_vel", self._on_cmd, qos.COMMAND)
+        self.recorder: BagRecorder | None = None
+        if p["record"]:
+            try:
+                self.recorder = BagRecorder(p["record"])
+            except BagError as exc:
+                raise StartupError(f"record: {exc}") from None
         self.create_subscription(PoseStamped, "goal_pose", self._on_user_goal, qos.GOAL_LIVE)
         self.create_service(Trigger, "reset", self._on_reset)
 
@@ -139,10 +160,14 @@ class SimNode(Node):
         self.episode_start: dict[str, Any] = {}
         self.episode_return = 0.0
         self.own_goals: collections.deque[tuple[float, float]] = collections.deque(maxlen=16)
+        self.path: list[tuple[float, float]] = []  # the episode's poses so far (markers)
+        self.marker_wall = -math.inf
+        self.robot_radius = self.sim.config.robot.radius
+        self.goal_radius = self.sim.config.task.goal_radius
 
         self.sim.reset(seed=p["seed"])
         stamp = self._stamp()
-        self.map_pub.publish(m.make_occupancy_grid(self.sim.map, stamp, p["map_frame"]))
+        self._publish(self.map_pub, m.make_occupancy_grid(self.sim.map, stamp, p["map_frame"]), stamp)
         self._publish_static_tf(stamp)
         self._begin_episode()
         self._publish_state()
@@ -162,6 +187,16 @@ class SimNode(Node):
             return m.to_stamp(self.sim_time)
         return self.get_clock().now().to_msg()
 
+    def _stamp_ns(self) -> int:
+        stamp = self._stamp()
+        return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+    def _publish(self, pub: Any, msg: Any, stamp: Any) -> None:
+        """Publish, and write into the bag when recording (log time = the stamp)."""
+        pub.publish(msg)
+        if self.recorder is not None:
+            self.recorder.write(pub.topic_name, msg, stamp.sec * 1_000_000_000 + stamp.nanosec)
+
     # -- commands and stepping ------------------------------------------------
     def _on_cmd(self, msg: Twist | TwistStamped) -> None:
         try:
@@ -171,6 +206,8 @@ class SimNode(Node):
             v, w = 0.0, 0.0
         self.cmd = (v, w)
         self.cmd_wall = time.monotonic()
+        if self.recorder is not None:
+            self.recorder.write(self.cmd_sub.topic_name, msg, self._stamp_ns())
         if self.lockstep:
             self._advance(v, w)
 
@@ -218,7 +255,9 @@ class SimNode(Node):
         stamp = self._stamp()
         self.episode_start = {"t_start": m.from_stamp(stamp), "start": [round(float(v), 4) for v in pose]}
         self.own_goals.append((float(goal[0]), float(goal[1])))
-        self.goal_pub.publish(m.make_goal(goal[0], goal[1], stamp, self.p["odom_frame"]))
+        self._publish(self.goal_pub, m.make_goal(goal[0], goal[1], stamp, self.p["odom_frame"]), stamp)
+        self.path = []
+        self.marker_wall = -math.inf  # the new goal's markers go out with the first state
         if self.lockstep:
             # The policy must hold the new goal before it sees the episode's first scan.
             self.goal_pub.wait_for_all_acked(Duration(seconds=0.5))
@@ -237,7 +276,7 @@ class SimNode(Node):
             "end": [round(float(v), 4) for v in pose],
             "t_end": m.from_stamp(self._stamp()),
         }
-        self.episode_pub.publish(m.make_episode(record))
+        self._publish(self.episode_pub, m.make_episode(record), self._stamp())
         self.get_logger().info(f"episode {self.episode_count}: {outcome} after {record['steps']} steps")
 
     def _on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
@@ -283,6 +322,18 @@ class SimNode(Node):
         self._publish_state()
         self.get_logger().info(f"new goal from the user: ({x:.2f}, {y:.2f})")
 
+    def destroy_node(self) -> None:
+        """Close the bag (when recording) before the node goes."""
+        if self.recorder is not None:
+            import rclpy.logging
+
+            path = self.recorder.close()
+            # A logger of its own: after Ctrl-C the node's rosout publisher is gone.
+            rclpy.logging.get_logger(f"{NAME}.record").info(
+                f"recorded {self.recorder.count} messages into {path}"
+            )
+        super().destroy_node()
+
     # -- publishing -------------------------------------------------------------
     def _publish_state(self) -> None:
         stamp = self._stamp()
@@ -290,14 +341,27 @@ class SimNode(Node):
             self.clock_pub.publish(Clock(clock=stamp))
         pose = self.sim.pose[0]
         p = self.p
-        self.odom_pub.publish(m.make_odom(pose, *self.applied, stamp, p["odom_frame"], p["base_frame"]))
+        odom = m.make_odom(pose, *self.applied, stamp, p["odom_frame"], p["base_frame"])
+        self._publish(self.odom_pub, odom, stamp)
         if self.tf_pub is not None:
             t = m.make_transform(p["odom_frame"], p["base_frame"], pose[0], pose[1], pose[2], stamp)
             self.tf_pub.publish(TFMessage(transforms=[t]))
-        self.scan_pub.publish(
-            m.make_scan(self.sim.ranges[0], self.laser, stamp, p["scan_frame"], self.period)
-        )
-        self.last_publish_wall = time.monotonic()
+        scan = m.make_scan(self.sim.ranges[0], self.laser, stamp, p["scan_frame"], self.period)
+        self._publish(self.scan_pub, scan, stamp)
+        xy = (float(pose[0]), float(pose[1]))
+        if not self.path or self.path[-1] != xy:
+            self.path.append(xy)
+        now = time.monotonic()
+        if now - self.marker_wall >= 1.0 / p["marker_rate"]:
+            self.marker_wall = now
+            goal = self.sim.goal[0]
+            self.marker_pub.publish(
+                m.make_markers(
+                    pose, self.robot_radius, (float(goal[0]), float(goal[1])), self.goal_radius,
+                    self.path, stamp, p["odom_frame"],
+                )
+            )
+        self.last_publish_wall = now
 
     def _publish_static_tf(self, stamp: Any) -> None:
         if self.tf_static_pub is None:
