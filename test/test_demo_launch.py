@@ -16,7 +16,9 @@ import pytest
 from curinav_ros import demo
 from curinav_ros.cli.main import main
 from curinav_ros.ros import policy_node, sim_node
+from curinav_ros.ros.bag import bag_topics
 from curinav_ros.ros.harness import ros_env
+from curinav_ros.ros.replay import replay_bag
 
 REPO = Path(__file__).resolve().parent.parent
 DOMAIN_ID = 58
@@ -69,6 +71,15 @@ def test_make_demo_command_runs_the_two_nodes_and_records_episodes(tmp_path: Pat
     assert re.search(r"^3 episodes: success \d+%, SPL \d+% ", res.stdout, re.M), res.stdout
     assert out.read_bytes().startswith(b"\x89PNG")
     assert (tmp_path / "sim_node.log").is_file() and (tmp_path / "policy_node.log").is_file()
+    # demo.mcap beside the PNG: the same model replayed on it agrees on every command
+    bag = tmp_path / "demo.mcap"
+    assert f"recording: {bag}" in res.stdout, res.stdout
+    topics = bag_topics(bag)
+    assert set(topics) == {"/scan", "/odom", "/goal_pose", "/cmd_vel", "/episode", "/map"}, topics
+    result = replay_bag(bag)
+    assert len(result.compared) >= sum(int(e[2]) for e in episodes), result.summary()
+    assert result.agreement_pct == 100.0, result.summary()
+    assert len(result.goals) >= 3 and all(not d.reason for d in result.decisions)
 
 
 class Stub:
