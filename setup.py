@@ -76,6 +76,7 @@ def data_files() -> list[tuple[str, list[str]]]:
     for sub in sorted({p.rsplit("/", 1)[0] for p in glob("config/**/*.yaml", recursive=True)}):
         files.append((f"share/{PACKAGE}/{sub}", sorted(glob(f"{sub}/*.yaml"))))
     files.append((f"share/{PACKAGE}/launch", sorted(glob("launch/*.launch.py"))))
+    files.append((f"share/{PACKAGE}/rviz", sorted(glob("rviz/*.rviz"))))
     return files
 
 

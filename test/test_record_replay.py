@@ -270,3 +270,32 @@ def test_replay_command_line(tmp_path: Path, model: Path, capsys: pytest.Capture
     )
     assert main(["replay", str(tmp_path / "missing.mcap")]) == 2
     assert "cannot read bag" in capsys.readouterr().err
+
+
+# -- the RViz config ------------------------------------------------------------------
+def test_rviz_config_shows_what_the_nodes_publish_and_has_the_goal_tool() -> None:
+    """rviz/curinav.rviz: map, scan, markers and goal displays on the nodes' topics with QoS that
+    matches their publishers, the fixed frame sim_node's odom frame, and the 2D Goal Pose tool on
+    the goal topic the nodes read (volatile, as their live goal readers); installed by setup.py."""
+    import yaml
+
+    from curinav_ros.ros import sim_node
+
+    repo = Path(__file__).resolve().parent.parent
+    config = yaml.safe_load((repo / "rviz" / "curinav.rviz").read_text())
+    manager = config["Visualization Manager"]
+    displays = {d["Class"].split("/")[1]: d for d in manager["Displays"]}
+    defaults = {s.name: s.default for s in sim_node.PARAMS}
+    assert manager["Global Options"]["Fixed Frame"] == defaults["odom_frame"]
+    published = {name for direction, name, _, _ in sim_node.TOPICS if direction == "pub"}
+    want = {"Map": "map", "LaserScan": "scan", "MarkerArray": "markers", "Pose": "goal_pose"}
+    for kind, topic in want.items():
+        assert displays[kind]["Enabled"] is True, kind
+        assert displays[kind]["Topic"]["Value"] == f"/{topic}" and topic in published, kind
+    assert displays["Map"]["Topic"]["Durability Policy"] == "Transient Local"  # the map is latched
+    assert displays["LaserScan"]["Topic"]["Reliability Policy"] == "Best Effort"  # sensor-data scans
+    assert displays["MarkerArray"]["Namespaces"] == {m.MARKER_NS: True}
+    (goal_tool,) = [t for t in manager["Tools"] if t["Class"] == "rviz_default_plugins/SetGoal"]
+    assert goal_tool["Topic"]["Value"] == "/goal_pose"
+    assert goal_tool["Topic"]["Durability Policy"] == "Volatile"
+    assert 'glob("rviz/*.rviz")' in (repo / "setup.py").read_text()
