@@ -70,7 +70,8 @@ class ReplayResult:
     scans: int = 0
     recorded_commands: int = 0
     decisions: list[Decision] = field(default_factory=list)
-    path: list[tuple[float, float, float]] = field(default_factory=list)  # (t, x, y) of the odometry
+    # (t, x, y) of the odometry; (t, nan, nan) where a new goal begins
+    path: list[tuple[float, float, float]] = field(default_factory=list)
     goals: list[tuple[float, float]] = field(default_factory=list)
     grid: Any = None  # the bag's OccupancyGrid, if any
 
@@ -211,6 +212,8 @@ def replay_bag(
                 node._on_goal(msg)
                 if node.goal is not None and (not result.goals or result.goals[-1] != node.goal):
                     result.goals.append(node.goal)
+                    if result.path:  # a new episode: break the drawn path (a simulator resets)
+                        result.path.append((clock[0], math.nan, math.nan))
             elif topic == odom:
                 node._on_odom(msg)
                 if node.pose is not None:
