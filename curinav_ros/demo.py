@@ -4,7 +4,9 @@ The simulator runs in lockstep mode (one step per command, /clock published)
 and the policy node acts on every scan, so 20 evaluation episodes take
 seconds, not the minutes a 10 Hz real-time run would. This process is a third
 node: it records the ``episode`` outcomes and ``odom`` poses, prints each
-outcome and a summary, and draws the trajectories on the map.
+outcome and a summary, and draws the trajectories on the map. sim_node records
+the run (rosbag2, MCAP) into demo.mcap beside the PNG (``--record``), which
+``curinav replay`` reads.
 
     python -m curinav_ros.demo [--episodes 20] [--map map1] [--model CKPT] [--out demo.png]
     python -m curinav_ros.demo --monitor-only ...   # just the recorder (demo.launch.py starts the nodes)
