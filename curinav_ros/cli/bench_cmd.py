@@ -200,10 +200,62 @@ def _run_policy(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_solve(parser: argparse.ArgumentParser) -> None:
+    from curinav_ros.cli.train_cmd import DEFAULT_CONFIG
+
+    parser.add_argument(
+        "--config", default=DEFAULT_CONFIG, help="training variant name or YAML path (default: %(default)s)"
+    )
+    parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3], help="run seeds (default 1 2 3)")
+    parser.add_argument(
+        "--target", type=float, default=0.98, help="success ratio on validation and test (default 0.98)"
+    )
+    parser.add_argument(
+        "--max-wall-s", type=float, default=1200.0, help="give a seed up after this many s (default 1200)"
+    )
+    parser.add_argument("--out", default="runs/bench_solve", help="run directories and solve.json")
+    parser.add_argument("--quiet", action="store_true", help="no progress lines of the runs")
+    parser.set_defaults(func=_run_solve)
+
+
+def _run_solve(args: argparse.Namespace) -> int:
+    from curinav_ros.bench.solve_bench import bench_solve, median_seconds
+    from curinav_ros.bench.train_bench import load_note
+    from curinav_ros.cli.train_cmd import resolve_train_config
+    from curinav_ros.learning.config import TrainConfig
+
+    if not 0 < args.target <= 1:
+        raise ValueError(f"--target must be a success ratio in (0, 1], got {args.target}")
+    if not args.max_wall_s > 0:
+        raise ValueError(f"--max-wall-s must be > 0, got {args.max_wall_s}")
+    path = resolve_train_config(args.config)
+    config = TrainConfig.from_yaml(path)
+    print(
+        f"curinav bench solve: {path.name}, seeds {' '.join(map(str, args.seeds))}, target "
+        f"{100 * args.target:g} % on validation and on the {config.run.map} test set; {load_note()}",
+        flush=True,
+    )
+    results = bench_solve(
+        config, args.seeds, Path(args.out), args.target, args.max_wall_s, progress=not args.quiet
+    )
+    header = f"  {'seed':>4}  {'solved at s':>11}  {'env steps':>11}  {'first val. s':>12}"
+    print(header + "  tested best.pt (val./test %)")
+    for r in results:
+        solved = f"{r.wall_seconds:11.0f}" if r.solved else f"{'never':>11}"
+        first = f"{r.first_validation_s:12.0f}" if r.first_validation_s is not None else f"{'never':>12}"
+        tested = ", ".join(f"{c.validation_pct:.1f}/{c.test_pct:.1f}" for c in r.candidates) or "-"
+        print(f"  {r.seed:>4}  {solved}  {r.env_steps:>11,}  {first}  {tested}")
+    median = median_seconds(results)
+    print(f"  median time to solve: {median:.0f} s" if median != float("inf") else "  median: not solved")
+    print(f"  (wrote {Path(args.out) / 'solve.json'})")
+    return 0
+
+
 BENCHMARKS: dict[str, tuple[str, Registrar]] = {
     "sim": ("simulator speed: laser, env steps at B=1 and batched", _add_sim),
     "train": ("training throughput: env steps/s and updates/s of the A3C workers", _add_train),
     "policy": ("policy_node scan-to-command latency p50/p99", _add_policy),
+    "solve": ("wall time until a best.pt reaches the target on validation and test, per seed", _add_solve),
 }
 
 

@@ -146,11 +146,20 @@ def _sleep_unless_stopped(
 
 class Trainer:
     def __init__(
-        self, config: TrainConfig, out_dir: Path, resume: bool = False, total_env_steps: int | None = None
+        self,
+        config: TrainConfig,
+        out_dir: Path,
+        resume: bool = False,
+        total_env_steps: int | None = None,
+        on_best: Callable[[Path, dict[str, float]], bool] | None = None,
     ) -> None:
         """A new run of ``config``, or with ``resume`` the run saved in ``out_dir``
-        (its own config; ``total_env_steps`` may extend its budget)."""
+        (its own config; ``total_env_steps`` may extend its budget). ``on_best``
+        is called with the path of every new best.pt and its progress row;
+        returning True ends the run (`curinav bench solve` tests each one)."""
         self.out = Path(out_dir)
+        self.on_best = on_best
+        self.stop_reason = ""
         self.counters = {
             "env_steps": 0,
             "updates": 0,
@@ -297,7 +306,7 @@ class Trainer:
                 return 0, f"wall-time budget of {cfg.run.max_wall_s:.0f} s reached"
             evaluation = _receive(results, timeout=1.0)
             if evaluation is not None and self._on_evaluation(*evaluation, progress):
-                return 0, f"success {evaluation[2]['success_pct']:.1f}% reached the stop threshold"
+                return 0, self.stop_reason
             if time.monotonic() - last_ckpt >= cfg.run.checkpoint_interval_s:
                 self._save()
                 last_ckpt = time.monotonic()
@@ -338,11 +347,9 @@ class Trainer:
                 f"validation {100 * success:.1f}% at {env_steps:,} env steps: "
                 f"learning rates x {a3c.lr_drop_factor}"
             )
-        if success > self.best_success:
+        new_best = success > self.best_success
+        if new_best:
             self.best_success = success
-            snapshot = ActorCritic(self.shared.actor_critic.spec)
-            snapshot.load_state_dict(weights)
-            self._save(BEST, actor_critic=snapshot)
         if progress:
             rate = env_steps / max(self.counters["wall_seconds"], 1e-9)
             say(
@@ -352,7 +359,17 @@ class Trainer:
                 f"entropy {row['policy_entropy']:.3f} r_i {row['mean_intrinsic_reward']:.4f} "
                 f"train success {100 * row['train_success_ratio']:5.1f}%"
             )
-        return success >= self.config.run.stop_at_success
+        if new_best:
+            snapshot = ActorCritic(self.shared.actor_critic.spec)
+            snapshot.load_state_dict(weights)
+            path = self._save(BEST, actor_critic=snapshot)
+            if self.on_best is not None and self.on_best(path, row):
+                self.stop_reason = "best.pt passed the on_best check"
+                return True
+        if success >= self.config.run.stop_at_success:
+            self.stop_reason = f"success {100 * success:.1f}% reached the stop threshold"
+            return True
+        return False
 
 
 def _receive(results: Connection, timeout: float) -> tuple | None:
