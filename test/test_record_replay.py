@@ -108,6 +108,14 @@ def test_sim_node_records_a_bag_and_publishes_markers(tmp_path: Path) -> None:
     topics = bag_topics(bag)
     assert set(topics) == {f"/rec/{t}" for t in RECORDED}, topics
     assert topics["/rec/cmd_vel"] == "geometry_msgs/msg/Twist"
+    from rosbags.rosbag2 import Reader
+
+    with Reader(bag) as reader:  # the QoS it was published with, for `ros2 bag play`
+        offered = {c.topic: c.ext.offered_qos_profiles[0] for c in reader.connections}
+    for latched in ("/rec/map", "/rec/goal_pose"):
+        assert offered[latched].durability.name == "TRANSIENT_LOCAL", latched
+    assert offered["/rec/scan"].reliability.name == "BEST_EFFORT" and offered["/rec/scan"].depth == 5
+    assert offered["/rec/cmd_vel"].reliability.name == "RELIABLE"
     msgs = list(read_messages(bag))
     times = [ns for _, ns, _ in msgs]
     assert times == sorted(set(times))  # strictly increasing

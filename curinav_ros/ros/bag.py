@@ -48,6 +48,30 @@ def message_class(msgtype: str) -> type:
         raise BagError(f"message type {msgtype} is not installed") from None
 
 
+def offered_qos(profile: Any) -> list[Any]:
+    """An rclpy QoSProfile as the rosbags ``Qos`` a bag stores for its topic (what
+    ``ros2 bag play`` offers again: the latched map and goal stay transient local)."""
+    from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
+
+    def time(duration: Any) -> Any:
+        sec, nsec = divmod(int(duration.nanoseconds), 1_000_000_000)
+        return QosTime(sec=sec, nsec=nsec)
+
+    return [
+        Qos(
+            history=QosHistory[profile.history.name],
+            depth=int(profile.depth),
+            reliability=QosReliability[profile.reliability.name],
+            durability=QosDurability[profile.durability.name],
+            deadline=time(profile.deadline),
+            lifespan=time(profile.lifespan),
+            liveliness=QosLiveliness[profile.liveliness.name],
+            liveliness_lease_duration=time(profile.liveliness_lease_duration),
+            avoid_ros_namespace_conventions=bool(profile.avoid_ros_namespace_conventions),
+        )
+    ]
+
+
 class BagRecorder:
     """Writes rclpy messages into a rosbag2 bag (MCAP storage) at ``path``."""
 
@@ -77,15 +101,19 @@ class BagRecorder:
         self.count = 0
         self.closed = False
 
-    def write(self, topic: str, msg: Any, stamp_ns: int) -> None:
-        """Append ``msg`` on ``topic`` at log time ``stamp_ns`` (nudged to keep the order)."""
+    def write(self, topic: str, msg: Any, stamp_ns: int, qos: Any = None) -> None:
+        """Append ``msg`` on ``topic`` at log time ``stamp_ns`` (nudged to keep the order);
+        ``qos``: the rclpy QoSProfile it was published or received with (stored once per topic)."""
         if self.closed:
             return
         msgtype = msgtype_of(msg)
         key = (topic, msgtype)
         conn = self.connections.get(key)
         if conn is None:
-            conn = self.writer.add_connection(topic, msgtype, typestore=self.typestore)
+            offered = offered_qos(qos) if qos is not None else []
+            conn = self.writer.add_connection(
+                topic, msgtype, typestore=self.typestore, offered_qos_profiles=offered
+            )
             self.connections[key] = conn
         self.last_ns = max(int(stamp_ns), self.last_ns + 1)
         self.writer.write(conn, self.last_ns, serialize_message(msg))

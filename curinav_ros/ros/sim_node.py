@@ -195,7 +195,8 @@ class SimNode(Node):
         """Publish, and write into the bag when recording (log time = the stamp)."""
         pub.publish(msg)
         if self.recorder is not None:
-            self.recorder.write(pub.topic_name, msg, stamp.sec * 1_000_000_000 + stamp.nanosec)
+            ns = stamp.sec * 1_000_000_000 + stamp.nanosec
+            self.recorder.write(pub.topic_name, msg, ns, pub.qos_profile)
 
     # -- commands and stepping ------------------------------------------------
     def _on_cmd(self, msg: Twist | TwistStamped) -> None:
@@ -207,7 +208,7 @@ class SimNode(Node):
         self.cmd = (v, w)
         self.cmd_wall = time.monotonic()
         if self.recorder is not None:
-            self.recorder.write(self.cmd_sub.topic_name, msg, self._stamp_ns())
+            self.recorder.write(self.cmd_sub.topic_name, msg, self._stamp_ns(), qos.COMMAND)
         if self.lockstep:
             self._advance(v, w)
 
