@@ -47,7 +47,9 @@ INSTALL_REQUIRES = [
     "matplotlib",
     "rosbags",  # rosbag2 bags (MCAP, sqlite3): sim_node record:=, curinav replay
 ]
-TEST_REQUIRES = ["pytest", "ruff", "colcon-common-extensions", "colcon-ros"]  # test_colcon builds for real
+TENSORBOARD_REQUIRES = ["tensorboard"]  # curinav train --tensorboard
+# test_colcon builds for real; the TensorBoard logging is tested too
+TEST_REQUIRES = ["pytest", "ruff", "colcon-common-extensions", "colcon-ros", *TENSORBOARD_REQUIRES]
 
 ENTRY_POINTS = {
     "curinav": "curinav_ros.cli.main:main",
@@ -138,7 +140,7 @@ setup(
     package_data={PACKAGE: ["models/*.pt"]},
     data_files=data_files(),
     install_requires=INSTALL_REQUIRES,
-    extras_require={"test": TEST_REQUIRES},
+    extras_require={"test": TEST_REQUIRES, "tensorboard": TENSORBOARD_REQUIRES},
     python_requires=">=3.10",
     zip_safe=False,
     maintainer="curinav_ros developers",

@@ -83,7 +83,9 @@ def test_icm_loss_and_intrinsic_reward_by_hand():
     fwd = torch.tensor([0.01, 0.09])
     ce = (math.log(3) + (-math.log(0.5))) / 2
     expected = 0.8 * ce + 0.2 * (0.05)
-    assert icm_loss(inv_logits, fwd, actions, lambda_f=0.2).item() == pytest.approx(expected, rel=1e-6)
+    loss = icm_loss(inv_logits, fwd, actions, lambda_f=0.2)
+    assert loss.total.item() == pytest.approx(expected, rel=1e-6)
+    assert 0.8 * loss.inverse.item() + 0.2 * loss.forward.item() == pytest.approx(expected, rel=1e-6)
     r_i = intrinsic_reward(fwd, clip=0.045, scale=1.0)
     assert r_i.tolist() == pytest.approx([0.01, 0.045])
     assert not r_i.requires_grad

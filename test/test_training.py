@@ -3,6 +3,7 @@ Small budgets; no timing assertions. Stopping a run (signals, dead children):
 test_shutdown.py."""
 
 import csv
+import json
 import math
 from dataclasses import replace
 from pathlib import Path
@@ -10,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
+import yaml
 
 from curinav_ros.cli.main import main
 from curinav_ros.core.config import SimConfig
@@ -282,3 +284,49 @@ def test_resumed_run_keeps_the_columns_its_progress_file_started_with(box, tmp_p
     lines = (out / "progress.csv").read_text().splitlines()
     assert len(lines) > len(rows) + 1
     assert all(len(line.split(",")) == len(old_fields) for line in lines)
+
+
+def write_small_yaml(folder: Path, box: Path) -> Path:
+    """small_config as a YAML file for the CLI: 2 x 4 robots, evaluation every second."""
+    cfg = small_config(box, steps=10**6, robots_per_worker=4, eval_interval_s=1.0, eval_episodes=4)
+    path = folder / "small.yaml"
+    path.write_text(yaml.safe_dump(json.loads(json.dumps(cfg.to_dict()))))
+    return path
+
+
+def test_tensorboard_scalars_read_back_with_tensorboards_reader(box, tmp_path):
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    out = tmp_path / "run"
+    code = main(
+        [
+            "train",
+            "--config",
+            str(write_small_yaml(tmp_path, box)),
+            "--out",
+            str(out),
+            "--steps",
+            "40000",
+            "--tensorboard",
+            "--quiet",
+        ]
+    )
+    assert code == 0
+    events = EventAccumulator(str(out / "tb"))
+    events.Reload()
+    tags = set(events.Tags()["scalars"])
+    expected = {f"progress/{f}" for f in PROGRESS_FIELDS if f != "env_steps"}
+    expected |= {"loss/policy", "loss/value", "loss/icm_inverse", "loss/icm_forward"}
+    assert expected <= tags, expected - tags
+    with (out / "progress.csv").open(newline="") as f:
+        rows = list(csv.DictReader(f))
+    success = events.Scalars("progress/success_ratio")
+    assert [e.step for e in success] == [int(r["env_steps"]) for r in rows]
+    assert [e.value for e in success] == pytest.approx([float(r["success_ratio"]) for r in rows])
+    assert all(math.isfinite(e.value) and e.value > 0 for e in events.Scalars("loss/icm_inverse"))
+
+
+def test_tensorboard_flag_on_resume_is_refused(box, tmp_path, capsys):
+    code = main(["train", "--out", str(tmp_path / "none"), "--resume", "--tensorboard"])
+    assert code != 0
+    assert "--tensorboard" in capsys.readouterr().err

@@ -38,6 +38,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", default=None, help="run directory (default: runs/<variant>)")
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its checkpoint")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument(
+        "--tensorboard",
+        action="store_true",
+        default=None,
+        help="also write progress and losses as TensorBoard scalars under OUT/tb (run.tensorboard; "
+        "needs the [tensorboard] extra)",
+    )
     p.set_defaults(func=run)
 
 
@@ -51,7 +58,9 @@ def run(args: argparse.Namespace) -> int:
         # A resumed run keeps its own config (saved in its checkpoint); only the
         # budget may be extended.
         fixed = [
-            f"--{n}" for n in ("workers", "robots_per_worker", "map", "seed") if getattr(args, n) is not None
+            f"--{n.replace('_', '-')}"
+            for n in ("workers", "robots_per_worker", "map", "seed", "tensorboard")
+            if getattr(args, n) is not None
         ]
         if fixed:
             raise ConfigError(f"--resume keeps the run's own settings; drop {' '.join(fixed)}")
@@ -62,6 +71,7 @@ def run(args: argparse.Namespace) -> int:
             "total_env_steps": args.steps,
             "map": args.map,
             "seed": args.seed,
+            "tensorboard": args.tensorboard,
         }
         overrides = {k: v for k, v in overrides.items() if v is not None}
         config = replace(config, run=replace(config.run, **overrides))

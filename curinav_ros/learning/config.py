@@ -72,6 +72,7 @@ class RunConfig:
     checkpoint_interval_s: float = 300.0
     stop_at_success: float = 1.01  # stop early when an evaluation reaches this (>1 = never)
     max_wall_s: float = 0.0  # stop after this much wall time over all resumes (0 = no limit)
+    tensorboard: bool = False  # also write progress and losses as TensorBoard scalars under tb/
 
 
 @dataclass(frozen=True)

@@ -73,13 +73,21 @@ def a3c_loss(
     return A3CLoss(policy + value_coef * value, policy, value, entropy.sum() / robots)
 
 
+@dataclass
+class IcmLoss:
+    total: torch.Tensor
+    inverse: torch.Tensor  # mean cross-entropy of the inverse model
+    forward: torch.Tensor  # mean forward error
+
+
 def icm_loss(
     inverse_logits: torch.Tensor, forward_error: torch.Tensor, actions: torch.Tensor, lambda_f: float
-) -> torch.Tensor:
+) -> IcmLoss:
     """(1 - lambda_f) * inverse cross-entropy + lambda_f * forward loss, both means
     over the transitions."""
     inverse = F.cross_entropy(inverse_logits, actions)
-    return (1.0 - lambda_f) * inverse + lambda_f * forward_error.mean()
+    forward = forward_error.mean()
+    return IcmLoss((1.0 - lambda_f) * inverse + lambda_f * forward, inverse, forward)
 
 
 def intrinsic_reward(forward_error: torch.Tensor, clip: float, scale: float) -> torch.Tensor:

@@ -62,6 +62,15 @@ PROGRESS_FIELDS = [
     "turn_ratio",  # turn actions / all actions in training
     "intrinsic_clip_ratio",  # transitions whose R_i was clipped / all
 ]
+# The TensorBoard scalars besides the progress.csv columns: per-update means of
+# the losses since the previous row (worker.COUNTS holds their sums).
+LOSS_SCALARS = {
+    "loss/policy": "policy_loss_sum",
+    "loss/value": "value_loss_sum",
+    "loss/icm_inverse": "icm_inverse_loss_sum",
+    "loss/icm_forward": "icm_forward_loss_sum",
+}
+TENSORBOARD_DIR = "tb"
 CHECKPOINT = "checkpoint.pt"
 BEST = "best.pt"
 RUN_LOG = "run.log"
@@ -159,6 +168,7 @@ class Trainer:
         returning True ends the run (`curinav bench solve` tests each one)."""
         self.out = Path(out_dir)
         self.on_best = on_best
+        self.tensorboard = None  # a SummaryWriter while a run with run.tensorboard goes
         self.stop_reason = ""
         self.counters = {
             "env_steps": 0,
@@ -241,6 +251,8 @@ class Trainer:
         atomic_write_bytes(
             self.out / "config.yaml", lambda f: f.write(yaml.safe_dump(cfg.to_dict()).encode())
         )
+        if cfg.run.tensorboard:
+            self.tensorboard = open_tensorboard(self.out / TENSORBOARD_DIR)
         ctx = mp.get_context("spawn")
         results, results_writer = ctx.Pipe(duplex=False)
         start_index = int(self.counters["starts"])
@@ -271,6 +283,9 @@ class Trainer:
                 results.close()
                 self._update_counters(wall0, t0)
                 path = self._save()
+                if self.tensorboard is not None:
+                    self.tensorboard.close()
+                    self.tensorboard = None
         line = (
             f"{message}: {self.counters['env_steps']:,} env steps, {self.counters['updates']:,} updates, "
             f"{self.counters['wall_seconds']:.0f} s; checkpoint {path}"
@@ -338,6 +353,14 @@ class Trainer:
             "intrinsic_clip_ratio": st["intrinsic_clipped"] / ri_n if ri_n else math.nan,
         }
         self._append_progress(row)
+        if self.tensorboard is not None:
+            for name, value in row.items():
+                if name != "env_steps":
+                    self.tensorboard.add_scalar(f"progress/{name}", value, env_steps)
+            for tag, key in LOSS_SCALARS.items():
+                if st["updates"] and (self.config.icm.enabled or not tag.startswith("loss/icm")):
+                    self.tensorboard.add_scalar(tag, st[key] / st["updates"], env_steps)
+            self.tensorboard.flush()
         success = row["success_ratio"]
         a3c = self.config.a3c
         if 0 < a3c.lr_drop_at_success <= success and self.counters["lr_scale"] == 1.0:
@@ -370,6 +393,18 @@ class Trainer:
             self.stop_reason = f"success {100 * success:.1f}% reached the stop threshold"
             return True
         return False
+
+
+def open_tensorboard(folder: Path):  # -> torch.utils.tensorboard.SummaryWriter
+    """A TensorBoard event writer in ``folder``; a clear error without the package."""
+    try:
+        from torch.utils.tensorboard import SummaryWriter
+    except ImportError:
+        raise TrainingError(
+            "run.tensorboard / --tensorboard needs the tensorboard package: "
+            "pip install 'curinav_ros[tensorboard]' (or: pip install tensorboard)"
+        ) from None
+    return SummaryWriter(log_dir=str(folder))
 
 
 def _receive(results: Connection, timeout: float) -> tuple | None:

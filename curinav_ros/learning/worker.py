@@ -42,6 +42,11 @@ COUNTS = (
     "intrinsic_clipped",  # transitions whose R_i hit icm.intrinsic_clip
     "episode_steps",  # summed length of the ended training episodes
     "turns",  # turn actions taken (a turn in place costs r_position)
+    # per-update losses, summed (divide by "updates"): for --tensorboard
+    "policy_loss_sum",
+    "value_loss_sum",
+    "icm_inverse_loss_sum",
+    "icm_forward_loss_sum",
 )
 _C = {name: i for i, name in enumerate(COUNTS)}
 # Where a worker's time goes, as `curinav bench train --breakdown` reports it.
@@ -234,7 +239,7 @@ class Worker:
                 r_i = intrinsic_reward(fwd_err, icm_cfg.intrinsic_clip, icm_cfg.lambda_i).reshape(t, b)
                 rewards = rewards + r_i
                 loss_icm = icm_loss(inv_logits, fwd_err, ro.actions.reshape(-1), icm_cfg.lambda_f)
-                self._apply(loss_icm, self.icm, self.shared.icm, self.shared.optim_icm, clip=None)
+                self._apply(loss_icm.total, self.icm, self.shared.icm, self.shared.optim_icm, clip=None)
         with self._phase("backward"):
             logits, values, _ = self.actor_critic.unroll(ro.obs, ro.state, ro.starts)
             returns = n_step_returns(
@@ -257,10 +262,14 @@ class Worker:
         row[_C["entropy_sum"]] += float(loss.entropy.detach()) * b
         row[_C["entropy_steps"]] += t * b
         row[_C["turns"]] += int((ro.actions != FORWARD).sum())
+        row[_C["policy_loss_sum"]] += float(loss.policy.detach())
+        row[_C["value_loss_sum"]] += float(loss.value.detach())
         if self.icm is not None:
             row[_C["intrinsic_sum"]] += float(r_i.sum())
             row[_C["intrinsic_steps"]] += t * b
             row[_C["intrinsic_clipped"]] += int((r_i >= icm_cfg.lambda_i * icm_cfg.intrinsic_clip).sum())
+            row[_C["icm_inverse_loss_sum"]] += float(loss_icm.inverse.detach())
+            row[_C["icm_forward_loss_sum"]] += float(loss_icm.forward.detach())
 
     @classmethod
     def _apply(
