@@ -267,6 +267,7 @@ def test_replay_command_line(tmp_path: Path, model: Path, capsys: pytest.Capture
     out = capsys.readouterr().out
     assert "agreement with the recorded commands: 83.3 % of 12 compared" in out, out
     assert "topics: scan /base_scan, odom /wheel/odom, goal --goal, cmd_vel /cmd_vel" in out
+    assert "2 different commands:\n  t 100.300 s at (0.59, 0.23): replayed " in out, out
     assert png.read_bytes().startswith(b"\x89PNG")
     rows = csv.read_text().splitlines()
     assert len(rows) == 13 and rows[0].startswith("t,x,y,linear,angular,action,reason,p_forward")

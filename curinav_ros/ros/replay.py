@@ -90,11 +90,19 @@ class ReplayResult:
         seen = [d.recorded_action if recorded else d.action for d in self.decisions]
         return {a: sum(s == a for s in seen) for a in ACTIONS}
 
-    def summary(self) -> str:
+    def summary(self, max_differences: int = 10) -> str:
+        """The counts, the agreement, both action distributions and the first differences."""
         compared = self.compared
         mine, theirs = self.counts(), self.counts(recorded=True)
         agreement = f"{self.agreement_pct:.1f} %" if compared else "- (no recorded command to compare)"
         policy = sum(1 for d in self.decisions if not d.reason)
+        differ = [d for d in compared if d.action != d.recorded_action]
+        lines = [
+            f"  t {d.t:.3f} s at ({d.x:.2f}, {d.y:.2f}): replayed {d.action}, recorded {d.recorded_action}"
+            for d in differ[:max_differences]
+        ]
+        if len(differ) > max_differences:
+            lines.append(f"  ... {len(differ) - max_differences} more")
         return "\n".join(
             [
                 f"replay {self.bag}: model {self.model}",
@@ -104,6 +112,7 @@ class ReplayResult:
                 f"agreement with the recorded commands: {agreement} of {len(compared)} compared",
                 "replayed actions: " + ", ".join(f"{a} {mine[a]}" for a in ACTIONS),
                 "recorded actions: " + ", ".join(f"{a} {theirs[a]}" for a in ACTIONS),
+                *([f"{len(differ)} different commands:"] + lines if differ else []),
             ]
         )
 
