@@ -14,6 +14,7 @@ first recorded command after it (before its next one).
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -25,7 +26,7 @@ from curinav_ros.ros import messages as m
 from curinav_ros.ros.bag import BagError, bag_topics, read_messages
 
 ACTIONS = ("forward", "left", "right", "stop")
-REPLAY_DOMAIN = 0  # the node's context never talks to anyone: no executor, no spin
+REPLAY_DOMAIN = 0  # the node's context is never spun; its participant discovers only this machine
 
 
 def command_class(linear: float, angular: float, eps: float = 1e-6) -> str:
@@ -184,7 +185,15 @@ def replay_bag(
         wanted.add("/map")
 
     context = rclpy.Context()
-    rclpy.init(context=context, domain_id=REPLAY_DOMAIN)
+    saved = os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE")
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"  # read when the context starts
+    try:
+        rclpy.init(context=context, domain_id=REPLAY_DOMAIN)
+    finally:
+        if saved is None:
+            os.environ.pop("ROS_AUTOMATIC_DISCOVERY_RANGE", None)
+        else:
+            os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = saved
     node = None
     try:
         overrides = [Parameter("model", value=model), Parameter("trigger", value="scan")]
