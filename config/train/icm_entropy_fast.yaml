@@ -28,9 +28,10 @@
 #     evaluator scores, and best.pt keeps, a moving average of the weights
 #     (weight_average.py), which swings far less between evaluations than the
 #     live weights do at lr 1e-3.
-#   run.eval_episodes 200 every 20 s: a finer and less noisy validation curve for
+#   run.eval_episodes 400 every 20 s: a finer and less noisy validation curve for
 #     picking best.pt (100 episodes once let a 97 % validation pick a model that
-#     scored 90 % on the test set).
+#     scored 90 % on the test set; with 200, a 99.0 % validation picked one that
+#     scored 97.3 %).
 variant: icm_entropy_fast
 network:
   use_lstm: true
@@ -58,7 +59,7 @@ run:
   total_env_steps: 200000000
   seed: 1
   eval_interval_s: 20.0
-  eval_episodes: 200
+  eval_episodes: 400
   eval_average_halflife_updates: 500.0
   checkpoint_interval_s: 120.0
   stop_at_success: 1.01
