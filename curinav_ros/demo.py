@@ -135,7 +135,10 @@ def in_process_outcomes(
             scan = adapter.adapt(
                 ranges, laser.angle_min, angle_max, laser.angle_increment, 0.0, laser.max_range
             )
-            obs = make_observation(scan.ranges, sim.pose[0], sim.goal[0], laser.max_range)
+            obs = make_observation(
+                scan.ranges, sim.pose[0], sim.goal[0], laser.max_range,
+                encoding=policy.sim_config.observation,
+            )
             res = sim.step(policy.act(obs))
             if res.terminated[0] or res.truncated[0]:
                 if res.info["reached"][0]:

@@ -3,6 +3,7 @@
 from curinav_ros.core.config import (
     ConfigError,
     LaserConfig,
+    ObservationConfig,
     RewardConfig,
     RobotConfig,
     SimConfig,
@@ -13,7 +14,7 @@ from curinav_ros.core.floorplan import generate_floorplan
 from curinav_ros.core.mapcheck import check_map
 from curinav_ros.core.maps import MapError, OccupancyMap, load_map, resolve_map_path, save_map
 from curinav_ros.core.observation import make_observation, observation_size
-from curinav_ros.core.sim import NavSim, StepResult
+from curinav_ros.core.sim import NavSim, PreparedMap, StepResult, prepare_map
 from curinav_ros.core.task import Episode, EpisodeSampler, compute_reward
 from curinav_ros.core.world import ACTION_NAMES, FORWARD, NUM_ACTIONS, TURN_LEFT, TURN_RIGHT, World
 
@@ -31,6 +32,8 @@ __all__ = [
     "MapError",
     "NavSim",
     "OccupancyMap",
+    "ObservationConfig",
+    "PreparedMap",
     "RewardConfig",
     "RobotConfig",
     "SimConfig",
@@ -43,6 +46,7 @@ __all__ = [
     "load_map",
     "make_observation",
     "observation_size",
+    "prepare_map",
     "resolve_map_path",
     "save_map",
 ]

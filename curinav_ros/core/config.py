@@ -78,6 +78,35 @@ class TaskConfig:
     sample_margin: float = 0.02
     min_start_goal_distance: float = 0.30  # m, start must not be already terminal
     max_sample_tries: int = 1000
+    # Long goals (SPEC "Beyond the paper"): draw start-goal pairs whose geodesic
+    # distance (shortest collision-free path of the robot disc) lies in
+    # [goal_distance_min, goal_distance_max] m. goal_distance_max 0 = no range:
+    # the paper's uniform draw over the start's free region.
+    goal_distance_min: float = 0.0
+    goal_distance_max: float = 0.0
+    # The range draw pairs one of this many fixed clear cells of a map (each with a
+    # precomputed distance field) with a uniform clear cell (task.py).
+    goal_sources: int = 16
+    # Step cap scaled by the geodesic distance: an episode's cap is
+    # max(max_steps_train or max_steps_eval, ceil(step_cap_per_geodesic x geodesic
+    # / robot.forward_step)). 0 = the fixed caps, the paper's setting.
+    step_cap_per_geodesic: float = 0.0
+
+
+# Goal-distance encodings of the observation (observation.py).
+GOAL_ENCODINGS = ("linear", "log")
+
+
+@dataclass(frozen=True)
+class ObservationConfig:
+    # How the goal distance d enters the observation (observation.py):
+    # "linear": d / laser.max_range, the paper's scaling (saturates in meaning
+    #   beyond the 7 m the laser sees, and grows without bound);
+    # "log": log(1 + d / goal_distance_scale) / log(1 + laser.max_range /
+    #   goal_distance_scale), 1 at the laser range like "linear", finer near the
+    #   goal, and still rising (slowly) at 50 m.
+    goal_encoding: str = "linear"
+    goal_distance_scale: float = 1.0  # m, the knee of the "log" encoding
 
 
 @dataclass(frozen=True)
@@ -86,13 +115,50 @@ class SimConfig:
     laser: LaserConfig = field(default_factory=LaserConfig)
     reward: RewardConfig = field(default_factory=RewardConfig)
     task: TaskConfig = field(default_factory=TaskConfig)
+    observation: ObservationConfig = field(default_factory=ObservationConfig)
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
 
     @classmethod
     def from_dict(cls, data: dict[str, Any] | None, source: str = "config") -> SimConfig:
-        return build_dataclass(cls, data or {}, source)
+        cfg = build_dataclass(cls, data or {}, source)
+        cfg.validate(source)
+        return cfg
+
+    def validate(self, where: str = "config") -> None:
+        """Raise ``ConfigError`` naming the first field of the long-goal and
+        observation settings whose value is out of range."""
+        t, o = self.task, self.observation
+        if not t.goal_distance_min >= 0.0:
+            raise ConfigError(f"{where}: task.goal_distance_min must be >= 0 m, got {t.goal_distance_min!r}")
+        if not t.goal_distance_max >= 0.0:
+            raise ConfigError(f"{where}: task.goal_distance_max must be >= 0 m, got {t.goal_distance_max!r}")
+        if t.goal_distance_max > 0.0 and t.goal_distance_max <= t.goal_distance_min:
+            raise ConfigError(
+                f"{where}: task.goal_distance_max {t.goal_distance_max!r} must exceed "
+                f"task.goal_distance_min {t.goal_distance_min!r} (or be 0: no range)"
+            )
+        if t.goal_distance_max == 0.0 and t.goal_distance_min > 0.0:
+            raise ConfigError(
+                f"{where}: task.goal_distance_min {t.goal_distance_min!r} needs a "
+                "task.goal_distance_max above it"
+            )
+        if t.goal_sources < 1:
+            raise ConfigError(f"{where}: task.goal_sources must be >= 1, got {t.goal_sources!r}")
+        if not t.step_cap_per_geodesic >= 0.0:
+            raise ConfigError(
+                f"{where}: task.step_cap_per_geodesic must be >= 0, got {t.step_cap_per_geodesic!r}"
+            )
+        if o.goal_encoding not in GOAL_ENCODINGS:
+            raise ConfigError(
+                f"{where}: observation.goal_encoding {o.goal_encoding!r} is not one of "
+                f"{', '.join(GOAL_ENCODINGS)}"
+            )
+        if not o.goal_distance_scale > 0.0:
+            raise ConfigError(
+                f"{where}: observation.goal_distance_scale must be > 0 m, got {o.goal_distance_scale!r}"
+            )
 
     @classmethod
     def from_yaml(cls, path: str | Path) -> SimConfig:
@@ -113,9 +179,14 @@ def build_dataclass(cls: type, data: Any, where: str) -> Any:
             f"{where}: unknown field(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}"
         )
     defaults = cls()
+    parsers = {f.name: f.metadata.get("parse") for f in fields(cls)}
     kwargs = {}
     for name, value in data.items():
-        kwargs[name] = _convert(getattr(defaults, name), value, f"{where}.{name}")
+        parse = parsers[name]  # a field with its own reader, e.g. a list of mixed entries
+        if parse is not None:
+            kwargs[name] = parse(value, f"{where}.{name}")
+        else:
+            kwargs[name] = _convert(getattr(defaults, name), value, f"{where}.{name}")
     return cls(**kwargs)
 
 

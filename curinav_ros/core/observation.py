@@ -5,8 +5,24 @@ networks read. It holds no simulator state: the ROS policy node calls it on
 real LaserScans (after adapting them to the model's beams).
 
 Layout (SPEC: Observation, with map-independent scaling):
-``[ranges / max_range (num_beams), goal_distance / max_range, sin(theta), cos(theta)]``
-where theta is the goal bearing in the robot frame.
+``[ranges / max_range (num_beams), f(goal_distance), sin(theta), cos(theta)]``
+where theta is the goal bearing in the robot frame and f the goal-distance
+encoding of ``ObservationConfig.goal_encoding`` (stored in every checkpoint
+with the rest of the simulator config, so a policy is always fed the encoding
+it was trained with):
+
+- ``"linear"`` (the default, the paper's scaling and that of the bundled Map1
+  policy): f(d) = d / max_range. On the paper's maps every goal is within
+  about 6 m; beyond the laser's 7 m range the value keeps growing linearly
+  into a part of the input space a policy trained on small maps never saw.
+- ``"log"`` (for long goals): f(d) = log(1 + d / s) / log(1 + max_range / s)
+  with s = ``goal_distance_scale`` (1 m by default). Like "linear" it is 0 at
+  the goal and 1 at the laser's range, but it stays informative beyond it
+  while growing slowly (s = 1 m, 7 m range: 1.33 at 15 m, 1.65 at 30 m, 1.89
+  at 50 m, so goals across a 100 m building stay within the scale the
+  network's inputs have), and it resolves the last metres finer (slope 0.48
+  per metre at the goal against 0.14 for "linear"), where the stop decision
+  is made. Every distance maps to a different value (strictly increasing).
 """
 
 from __future__ import annotations
@@ -14,9 +30,29 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from curinav_ros.core.config import GOAL_ENCODINGS, ObservationConfig
 from curinav_ros.core.world import wrap_angle, wrap_scalar
 
 GOAL_FEATURES = 3  # distance, sin(bearing), cos(bearing)
+_DEFAULT_ENCODING = ObservationConfig()
+
+
+def _encoding_args(encoding: ObservationConfig | None) -> tuple[int, float]:
+    enc = encoding or _DEFAULT_ENCODING
+    if enc.goal_encoding not in GOAL_ENCODINGS:
+        raise ValueError(f"goal_encoding {enc.goal_encoding!r} is not one of {', '.join(GOAL_ENCODINGS)}")
+    return GOAL_ENCODINGS.index(enc.goal_encoding), float(enc.goal_distance_scale)
+
+
+def encode_goal_distance(
+    distance: np.ndarray | float, max_range: float, encoding: ObservationConfig | None = None
+) -> np.ndarray:
+    """The goal-distance feature f(d) of the observation (see the module docstring)."""
+    mode, scale = _encoding_args(encoding)
+    d = np.asarray(distance, dtype=np.float64)
+    if mode == 0:
+        return d / max_range
+    return np.log1p(d / scale) / np.log1p(max_range / scale)
 
 
 def observation_size(num_beams: int) -> int:
@@ -29,13 +65,16 @@ def make_observation(
     goal: np.ndarray,
     max_range: float,
     out: np.ndarray | None = None,
+    encoding: ObservationConfig | None = None,
 ) -> np.ndarray:
     """Observation(s) from ranges (..., beams), pose (..., 3: x, y, yaw), goal (..., 2).
 
     Returns float32 (..., beams + 3). ``pose`` and ``goal`` broadcast against
-    the leading shape of ``ranges``. One compiled loop does the work, for the
-    simulator's batches and for a robot's single scan alike.
+    the leading shape of ``ranges``. ``encoding`` is the policy's
+    ``SimConfig.observation`` (None: the default, "linear"). One compiled loop
+    does the work, for the simulator's batches and for a robot's single scan alike.
     """
+    mode, scale = _encoding_args(encoding)
     ranges = np.asarray(ranges, dtype=np.float64)
     lead, beams = ranges.shape[:-1], ranges.shape[-1]
     pose = np.asarray(pose, dtype=np.float64)
@@ -53,6 +92,8 @@ def make_observation(
         np.ascontiguousarray(pose).reshape(-1, pose.shape[-1]),
         np.ascontiguousarray(goal).reshape(-1, goal.shape[-1]),
         float(max_range),
+        mode,
+        scale,
         target.reshape(-1, beams + GOAL_FEATURES),
     )
     if out is None:
@@ -64,9 +105,13 @@ def make_observation(
 
 # Compiled when this module is imported (explicit signature), not at the first
 # call: a ROS policy node must not stall on its first scan after a goal.
-@njit("void(float64[:, ::1], float64[:, ::1], float64[:, ::1], float64, float32[:, ::1])", cache=True)
-def _observation_kernel(ranges, pose, goal, max_range, out):  # pragma: no cover - compiled
+@njit(
+    "void(float64[:, ::1], float64[:, ::1], float64[:, ::1], float64, int64, float64, float32[:, ::1])",
+    cache=True,
+)
+def _observation_kernel(ranges, pose, goal, max_range, mode, scale, out):  # pragma: no cover - compiled
     beams = ranges.shape[1]
+    log_norm = np.log1p(max_range / scale)
     for b in range(ranges.shape[0]):
         for k in range(beams):
             r = ranges[b, k]
@@ -78,13 +123,21 @@ def _observation_kernel(ranges, pose, goal, max_range, out):  # pragma: no cover
         dx = goal[b, 0] - pose[b, 0]
         dy = goal[b, 1] - pose[b, 1]
         bearing = wrap_scalar(np.arctan2(dy, dx) - pose[b, 2])
-        out[b, beams] = np.hypot(dx, dy) / max_range
+        d = np.hypot(dx, dy)
+        if mode == 0:
+            out[b, beams] = d / max_range
+        else:
+            out[b, beams] = np.log1p(d / scale) / log_norm
         out[b, beams + 1] = np.sin(bearing)
         out[b, beams + 2] = np.cos(bearing)
 
 
 def make_observation_numpy(
-    ranges: np.ndarray, pose: np.ndarray, goal: np.ndarray, max_range: float
+    ranges: np.ndarray,
+    pose: np.ndarray,
+    goal: np.ndarray,
+    max_range: float,
+    encoding: ObservationConfig | None = None,
 ) -> np.ndarray:
     """Plain-numpy statement of ``make_observation`` (the reference the tests compare to)."""
     ranges = np.asarray(ranges, dtype=np.float64)
@@ -96,7 +149,7 @@ def make_observation_numpy(
     beams = ranges.shape[-1]
     out = np.empty(ranges.shape[:-1] + (beams + GOAL_FEATURES,), dtype=np.float32)
     out[..., :beams] = np.clip(ranges, 0.0, max_range) / max_range
-    out[..., beams] = np.hypot(dx, dy) / max_range
+    out[..., beams] = encode_goal_distance(np.hypot(dx, dy), max_range, encoding)
     out[..., beams + 1] = np.sin(bearing)
     out[..., beams + 2] = np.cos(bearing)
     return out

@@ -11,6 +11,7 @@ simulator behaves exactly like a 1-robot simulator reset with seed ``s + i``.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -34,10 +35,32 @@ class StepResult:
     info: dict[str, np.ndarray]  # per-term rewards and outcome flags
 
 
+@dataclass
+class PreparedMap:
+    """A map indexed for a simulator (walls, laser index, clear cells), built off the hot
+    path (``prepare_map``, e.g. in a background thread) and swapped in by ``NavSim.set_map``."""
+
+    map: OccupancyMap
+    world: World
+    sampler: EpisodeSampler
+
+
+def prepare_map(map_: str | OccupancyMap | PreparedMap, config: SimConfig | None = None) -> PreparedMap:
+    """Load (or take) a map and build what a ``NavSim`` needs to run on it."""
+    if isinstance(map_, PreparedMap):
+        return map_
+    config = config or SimConfig()
+    grid = map_ if isinstance(map_, OccupancyMap) else load_map(map_)
+    sampler = EpisodeSampler(grid, config.robot, config.task)
+    if config.task.goal_distance_max > 0.0:  # the range draw's distance fields, ahead
+        sampler.prepare_goal_fields()
+    return PreparedMap(grid, World(grid, config.robot, config.laser), sampler)
+
+
 class NavSim:
     def __init__(
         self,
-        map_: str | OccupancyMap = "map1",
+        map_: str | OccupancyMap | PreparedMap = "map1",
         num_robots: int = 1,
         config: SimConfig | None = None,
         max_steps: int | None = None,
@@ -45,9 +68,9 @@ class NavSim:
         if isinstance(num_robots, bool) or not isinstance(num_robots, (int, np.integer)) or num_robots < 1:
             raise ValueError(f"num_robots must be an integer >= 1, got {num_robots!r}")
         self.config = config or SimConfig()
-        grid = map_ if isinstance(map_, OccupancyMap) else load_map(map_)
-        self.world = World(grid, self.config.robot, self.config.laser)
-        self.sampler = EpisodeSampler(grid, self.config.robot, self.config.task)
+        prepared = prepare_map(map_, self.config)
+        self.world = prepared.world
+        self.sampler = prepared.sampler
         self.num_robots = int(num_robots)
         self.max_steps = self.config.task.max_steps_train if max_steps is None else int(max_steps)
         if self.max_steps < 1:
@@ -56,6 +79,11 @@ class NavSim:
         self.pose = np.zeros((b, 3))  # x, y, heading
         self.goal = np.zeros((b, 2))
         self.steps = np.zeros(b, dtype=np.int64)
+        # Step cap of each robot's episode: max_steps, or more for a long goal
+        # (task.step_cap_per_geodesic).
+        self.cap = np.full(b, self.max_steps, dtype=np.int64)
+        # Geodesic start-goal distance (m) of each robot's episode where known, else nan.
+        self.geodesic = np.full(b, np.nan)
         self.done = np.ones(b, dtype=bool)  # no episode until reset()
         self.ranges = np.zeros((b, self.config.laser.num_beams))
         self.obs = np.zeros((b, self.obs_size), dtype=np.float32)
@@ -99,10 +127,45 @@ class NavSim:
         x, y, h = self.pose[i]
         return self.set_episode(i, Episode(float(x), float(y), float(h), goal_x, goal_y))
 
+    def set_map(self, map_: str | OccupancyMap | PreparedMap) -> np.ndarray:
+        """Move every robot to another map and start a new episode for each (drawn from its
+        own generator, which carries on); returns observations (B, obs_size). With a
+        ``PreparedMap`` this only swaps references and draws B episodes."""
+        prepared = map_ if isinstance(map_, PreparedMap) else prepare_map(map_, self.config)
+        lo_hi = self.sampler.goal_distance_range
+        self.world = prepared.world
+        self.sampler = prepared.sampler
+        self.sampler.set_goal_distance_range(*lo_hi)  # a curriculum's range carries over
+        for i in range(self.num_robots):
+            self._start(i, self.sampler.sample(self._rngs[i]))
+        return self._observe(np.arange(self.num_robots))
+
+    def episode_cap(self, ep: Episode) -> int:
+        """The step cap of an episode: ``max_steps``, raised to ceil(k x geodesic /
+        forward_step) with k = ``task.step_cap_per_geodesic`` (0: never raised)."""
+        k = self.config.task.step_cap_per_geodesic
+        if k <= 0.0:
+            return self.max_steps
+        geo = self.episode_geodesic(ep)
+        return max(self.max_steps, int(math.ceil(k * geo / self.config.robot.forward_step)))
+
+    def episode_geodesic(self, ep: Episode) -> float:
+        """The episode's geodesic start-goal distance (m): its own, else the sampler's grid
+        search, else (no path found) the straight line."""
+        if ep.geodesic is not None and math.isfinite(ep.geodesic):
+            return float(ep.geodesic)
+        geo = self.sampler.geodesic_distance(ep.x, ep.y, ep.goal_x, ep.goal_y)
+        return geo if math.isfinite(geo) else math.hypot(ep.goal_x - ep.x, ep.goal_y - ep.y)
+
     def _start(self, i: int, ep: Episode) -> None:
         self.pose[i] = (ep.x, ep.y, ep.heading)
         self.goal[i] = (ep.goal_x, ep.goal_y)
         self.steps[i] = 0
+        self.cap[i] = self.episode_cap(ep)
+        if self.config.task.step_cap_per_geodesic > 0.0:
+            self.geodesic[i] = self.episode_geodesic(ep)
+        else:
+            self.geodesic[i] = np.nan if ep.geodesic is None else ep.geodesic
         self.done[i] = False
 
     def _observe(self, robots: np.ndarray | None = None) -> np.ndarray:
@@ -112,7 +175,9 @@ class NavSim:
         else:
             pose, goal = self.pose[robots], self.goal[robots]
         ranges = self.world.scan(pose[:, 0], pose[:, 1], pose[:, 2])
-        obs = make_observation(ranges, pose, goal, self.config.laser.max_range)
+        obs = make_observation(
+            ranges, pose, goal, self.config.laser.max_range, encoding=self.config.observation
+        )
         if robots is None:
             self.ranges, self.obs = ranges, obs
         else:
@@ -165,7 +230,7 @@ class NavSim:
         self.steps[idx] += 1
         steps = self.steps[idx]
         terminated = r.reached | r.collided
-        truncated = (steps >= self.max_steps) & ~terminated
+        truncated = (steps >= self.cap[idx]) & ~terminated
         self.done[idx] = terminated | truncated
         info = {
             "r_main": r.main,

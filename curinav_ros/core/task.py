@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import heapq
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit
@@ -18,6 +18,11 @@ from numba import njit
 from curinav_ros.core.config import RewardConfig, RobotConfig, TaskConfig
 from curinav_ros.core.maps import MapError, OccupancyMap
 from curinav_ros.core.world import wrap_angle, wrap_scalar
+
+# Cell size (m) of the distance fields of the geodesic-range draw: a speed knob, not a
+# method parameter. At <= 0.12 m two cells that touch cannot hold clear cells on both
+# sides of a wall (those are >= 2 x (radius + margin) apart), so no field leaks through one.
+GOAL_FIELD_CELL = 0.1
 
 
 def clear_cells(grid: OccupancyMap, clearance: float) -> np.ndarray:
@@ -81,6 +86,9 @@ class Episode:
     heading: float
     goal_x: float
     goal_y: float
+    # Geodesic start-goal distance (m) when known (drawn by geodesic range, or
+    # computed for a distance-scaled step cap); not part of equality.
+    geodesic: float | None = field(default=None, compare=False)
 
 
 class EpisodeSampler:
@@ -106,6 +114,21 @@ class EpisodeSampler:
         self._comp_start = np.searchsorted(self._comp, np.arange(labels.max() + 2))
         self.labels = labels
         self.clear = clear
+        # The geodesic range (m) episodes are drawn in; (0, 0) = no range (the paper's
+        # draw). A training curriculum narrows and widens it with ``set_goal_distance_range``.
+        self.goal_distance_range = (task.goal_distance_min, task.goal_distance_max)
+        self.range_misses = 0  # draws that found no pair in range and took the nearest
+        # Goal sources of the range draw: clear cells drawn once per map from a fixed seed.
+        n_src = min(task.goal_sources, self.num_clear_cells)
+        self._source_cells = np.random.default_rng(0).choice(self.num_clear_cells, n_src, replace=False)
+        self._fields: dict[int, np.ndarray] = {}
+        self._coarse_grid: tuple[int, np.ndarray] | None = None
+
+    def set_goal_distance_range(self, lo: float, hi: float) -> None:
+        """Draw later episodes with a geodesic start-goal distance in [lo, hi] m (hi 0: no range)."""
+        if not (0.0 <= lo and (hi == 0.0 and lo == 0.0 or hi > lo)):
+            raise ValueError(f"goal distance range [{lo!r}, {hi!r}] m: need 0 <= lo < hi, or (0, 0)")
+        self.goal_distance_range = (float(lo), float(hi))
 
     def geodesic_distance(self, x0: float, y0: float, x1: float, y1: float) -> float:
         """Shortest collision-free path length (m) from (x0, y0) to (x1, y1) on this
@@ -123,6 +146,9 @@ class EpisodeSampler:
         return float(x), float(y)
 
     def sample(self, rng: np.random.Generator) -> Episode:
+        """A start pose and goal in one free region; by geodesic distance when a range is set."""
+        if self.goal_distance_range[1] > 0.0:
+            return self._sample_in_range(rng, *self.goal_distance_range)
         task = self.task
         for _ in range(task.max_sample_tries):
             k = int(rng.integers(self.num_clear_cells))
@@ -138,6 +164,82 @@ class EpisodeSampler:
             f"{task.min_start_goal_distance} m apart found in {task.max_sample_tries} tries "
             "(the free space is too small)"
         )
+
+    def _coarse(self) -> tuple[int, np.ndarray]:
+        """The clear cells pooled into cells of about ``GOAL_FIELD_CELL`` m (a coarse cell is
+        clear when any of its cells is): (pooling factor, coarse grid)."""
+        if self._coarse_grid is None:
+            f = max(1, int(round(GOAL_FIELD_CELL / self.map.resolution)))
+            h, w = self.clear.shape
+            hp, wp = -(-h // f) * f, -(-w // f) * f
+            padded = np.zeros((hp, wp), dtype=bool)
+            padded[:h, :w] = self.clear
+            self._coarse_grid = (f, padded.reshape(hp // f, f, wp // f, f).any(axis=(1, 3)))
+        return self._coarse_grid
+
+    def goal_field(self, j: int) -> tuple[int, np.ndarray]:
+        """Goal source j (a clear cell, the same for every run on this map) and its distance
+        field (m, float32 over the coarse grid, inf where unreachable), computed on first use;
+        ``prepare_goal_fields`` computes them all ahead."""
+        if j not in self._fields:
+            f, coarse = self._coarse()
+            k = int(self._source_cells[j])
+            d = _distance_field(
+                coarse, int(self._rows[k]) // f, int(self._cols[k]) // f, _MOVES, np.inf
+            )
+            self._fields[j] = d * np.float32(f * self.map.resolution)
+        return int(self._source_cells[j]), self._fields[j]
+
+    def prepare_goal_fields(self) -> None:
+        """Compute every goal source's distance field now (off the training hot path)."""
+        for j in range(self._source_cells.shape[0]):
+            self.goal_field(j)
+
+    def _sample_in_range(self, rng: np.random.Generator, lo: float, hi: float) -> Episode:
+        """One end is one of ``task.goal_sources`` fixed clear cells of the map (drawn once
+        per map), the other uniform over the clear cells, kept when its distance to the
+        source is in [lo, hi]; which end is the goal is drawn too. The distance is the
+        straight line when the segment is clear, else the source's distance field (8
+        directions over cells of about 0.1 m: a few % above the true geodesic). After
+        ``max_sample_tries`` misses the pair nearest to the range is taken
+        (``range_misses`` counts those), so a map smaller than the range still trains."""
+        task = self.task
+        sep = max(task.min_start_goal_distance, task.goal_radius)
+        f, _ = self._coarse()
+        best: Episode | None = None
+        best_gap = math.inf
+        for _ in range(task.max_sample_tries):
+            j = int(rng.integers(self._source_cells.shape[0]))
+            src, field = self.goal_field(j)
+            k = int(rng.integers(self.num_clear_cells))
+            d = float(field[int(self._rows[k]) // f, int(self._cols[k]) // f])
+            if not math.isfinite(d) or self._comp[k] != self._comp[src]:
+                continue
+            ax, ay = self._cell_point(rng, src)
+            bx, by = self._cell_point(rng, k)
+            euclid = math.hypot(bx - ax, by - ay)
+            if euclid < sep:
+                continue
+            if segment_is_clear(self.clear, self.map, ax, ay, bx, by):
+                d = euclid
+            d = max(d, euclid)
+            heading = float(rng.uniform(-math.pi, math.pi))
+            if rng.random() < 0.5:
+                ep = Episode(ax, ay, heading, bx, by, d)
+            else:
+                ep = Episode(bx, by, heading, ax, ay, d)
+            if lo <= d <= hi:
+                return ep
+            gap = lo - d if d < lo else d - hi
+            if gap < best_gap:
+                best, best_gap = ep, gap
+        if best is None:
+            raise MapError(
+                f"{self.map.source}: no start/goal pair found in {task.max_sample_tries} tries "
+                f"for the goal distance range {lo:g}-{hi:g} m"
+            )
+        self.range_misses += 1
+        return best
 
 
 # Moves of the geodesic grid search: 8 neighbours plus the 8 knight moves (16 directions:
@@ -308,6 +410,94 @@ def _astar_pulled(clear, r0, c0, r1, c1, pr0, pc0, pr1, pc1, moves):  # pragma: 
         length += np.hypot(pts[j, 0] - pts[i, 0], pts[j, 1] - pts[i, 1])
         i = j
     return length
+
+
+@njit(cache=True, nogil=True)
+def _distance_field(clear, r0, c0, moves, limit):  # pragma: no cover - compiled
+    """Grid path length (cells) from cell (r0, c0) to every clear cell (16 directions, no
+    corner cutting, as ``_astar_pulled``), float32, inf where unreached or beyond ``limit``.
+    Dijkstra with a binary heap in flat arrays (lazy deletion)."""
+    h, w = clear.shape
+    dist = np.full(h * w, np.inf, dtype=np.float32)
+    done = np.zeros(h * w, dtype=np.bool_)
+    nm = moves.shape[0]
+    step = np.empty(nm)
+    for k in range(nm):
+        step[k] = np.hypot(moves[k, 0], moves[k, 1])
+    cap = 1024
+    hkey = np.empty(cap)
+    hval = np.empty(cap, dtype=np.int64)
+    size = 0
+    start = r0 * w + c0
+    dist[start] = 0.0
+    hkey[0] = 0.0
+    hval[0] = start
+    size = 1
+    while size > 0:
+        d0 = hkey[0]
+        cur = hval[0]
+        size -= 1
+        if size > 0:  # move the last item to the root and sift it down
+            key = hkey[size]
+            val = hval[size]
+            i = 0
+            while True:
+                child = 2 * i + 1
+                if child >= size:
+                    break
+                if child + 1 < size and hkey[child + 1] < hkey[child]:
+                    child += 1
+                if hkey[child] >= key:
+                    break
+                hkey[i] = hkey[child]
+                hval[i] = hval[child]
+                i = child
+            hkey[i] = key
+            hval[i] = val
+        if done[cur]:
+            continue
+        done[cur] = True
+        r = cur // w
+        c = cur % w
+        for k in range(nm):
+            dr = moves[k, 0]
+            dc = moves[k, 1]
+            rr = r + dr
+            cc = c + dc
+            if rr < 0 or rr >= h or cc < 0 or cc >= w or not clear[rr, cc]:
+                continue
+            nxt = rr * w + cc
+            if done[nxt]:
+                continue
+            if abs(dr) + abs(dc) == 2 and not (clear[r + dr, c] and clear[r, c + dc]):
+                continue
+            if abs(dr) == 2 and not (clear[r + dr // 2, c] and clear[r + dr // 2, c + dc]):
+                continue
+            if abs(dc) == 2 and not (clear[r, c + dc // 2] and clear[r + dr, c + dc // 2]):
+                continue
+            d = d0 + step[k]
+            if d < dist[nxt] and d <= limit:
+                dist[nxt] = d
+                if size == cap:  # grow the heap
+                    cap *= 2
+                    nk = np.empty(cap)
+                    nv = np.empty(cap, dtype=np.int64)
+                    nk[:size] = hkey[:size]
+                    nv[:size] = hval[:size]
+                    hkey = nk
+                    hval = nv
+                i = size  # sift up
+                size += 1
+                while i > 0:
+                    parent = (i - 1) // 2
+                    if hkey[parent] <= d:
+                        break
+                    hkey[i] = hkey[parent]
+                    hval[i] = hval[parent]
+                    i = parent
+                hkey[i] = d
+                hval[i] = nxt
+    return dist.reshape(h, w)
 
 
 def path_length(xy: np.ndarray) -> float:

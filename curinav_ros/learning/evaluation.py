@@ -4,7 +4,7 @@ per map, 400-step cap; all episodes of a set run as one batch of robots."""
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -134,6 +134,9 @@ def _evaluate(
 ) -> EvalResult:
     n = len(episodes)
     sim = NavSim(map_, num_robots=n, config=sim_config, max_steps=sim_config.task.max_steps_eval)
+    geodesic = geodesic_distances(sim, episodes)
+    if sim_config.task.step_cap_per_geodesic > 0:  # the cap scales with each episode's distance
+        episodes = [replace(ep, geodesic=float(g)) for ep, g in zip(episodes, geodesic, strict=True)]
     for i, ep in enumerate(episodes):
         sim.set_episode(i, ep)
     obs = sim.obs.copy()
@@ -174,6 +177,6 @@ def _evaluate(
         steps=steps,
         total_reward=total,
         path_length=driven,
-        geodesic=geodesic_distances(sim, episodes),
+        geodesic=geodesic,
         paths=[np.asarray(p) for p in paths],
     )

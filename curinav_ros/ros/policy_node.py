@@ -272,7 +272,10 @@ class PolicyNode(Node):
             adapted = self.adapter.adapt(*m.scan_fields(self.scan))
         except ScanError as exc:
             return 0.0, 0.0, f"bad scan: {exc}"
-        obs = make_observation(adapted.ranges, self.pose, np.asarray(self.goal), self.laser.max_range)
+        obs = make_observation(
+            adapted.ranges, self.pose, np.asarray(self.goal), self.laser.max_range,
+            encoding=self.policy.sim_config.observation,
+        )
         linear, angular = self.velocities[self.policy.act(obs)]
         return linear, angular, ""
 
