@@ -17,7 +17,7 @@ from collections.abc import Callable
 import numpy as np
 import pymunk
 
-from curinav_ros.core import NavSim, SimConfig, World
+from curinav_ros.core import NavSim, SimConfig, TaskConfig, World, prepare_map
 from curinav_ros.core.floorplan import FAMILIES, generate_floorplan
 from curinav_ros.core.task import EpisodeSampler
 
@@ -108,6 +108,51 @@ def bench_floorplan(seed: int = 0, families: tuple[str, ...] = FAMILIES) -> dict
     return out
 
 
+# The geodesic goal range of the switch measurement with long goals (m).
+SWITCH_GOAL_RANGE = (5.0, 15.0)
+
+
+def _timed(fn: Callable[[], object], repeat: int) -> tuple[float, float]:
+    """Median wall seconds and median CPU seconds of ``repeat`` calls of ``fn``."""
+    wall, cpu = [], []
+    for _ in range(repeat):
+        t0, c0 = time.perf_counter(), time.process_time()
+        fn()
+        wall.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
+    return float(np.median(wall)), float(np.median(cpu))
+
+
+def bench_map_switch(batch: int = 64, seed: int = 0, repeat: int = 5) -> dict[str, float]:
+    """What a worker's training thread pays to move its B robots to a map prepared ahead
+    (``NavSim.set_map`` of a ``PreparedMap``: swap, B new episodes, B scans), between two
+    40 x 30 m rooms maps, with the paper's draw and with a geodesic goal range; and what
+    the background thread pays to prepare the range draw's distance fields of one map
+    (on top of the generate + index line). Seconds, wall clock and CPU (``*_cpu_s``)."""
+    size, res = FLOORPLAN_SIZE, FLOORPLAN_RESOLUTION
+    grids = [generate_floorplan("rooms", *size, res, seed + k) for k in range(2)]
+    plain = SimConfig()
+    ranged = SimConfig(task=TaskConfig(goal_distance_min=SWITCH_GOAL_RANGE[0],
+                                       goal_distance_max=SWITCH_GOAL_RANGE[1]))
+    out: dict[str, float] = {}
+    for name, config in (("switch", plain), ("switch_range", ranged)):
+        t0, c0 = time.perf_counter(), time.process_time()
+        maps = [prepare_map(g, config) for g in grids]
+        out[f"{name}_prepare_s"] = (time.perf_counter() - t0) / len(grids)
+        out[f"{name}_prepare_cpu_s"] = (time.process_time() - c0) / len(grids)
+        sim = NavSim(maps[0], num_robots=batch, config=config)
+        sim.reset(seed=seed)
+
+        def switch(sim: NavSim = sim, maps: list = maps, turn: list = [0]) -> None:  # noqa: B006
+            turn[0] += 1
+            sim.set_map(maps[turn[0] % 2])
+
+        switch()  # warm-up
+        out[f"{name}_s"], out[f"{name}_cpu_s"] = _timed(switch, repeat)
+    out["switch_batch"] = float(batch)
+    return out
+
+
 def bench_sim(
     map_name: str = "map1", seconds: float = 2.0, batch: int = 64, seed: int = 0, floorplan: bool = True
 ) -> dict[str, float]:
@@ -141,7 +186,7 @@ def bench_sim(
     steps1, steps1_cpu = _rate(_stepper(sim1, seed, 500), seconds)
     simb = NavSim(map_name, num_robots=batch)
     steps_b, steps_b_cpu = _rate(_stepper(simb, seed, 20), seconds)
-    extra = bench_floorplan(seed) if floorplan else {}
+    extra = {**bench_floorplan(seed), **bench_map_switch(batch, seed)} if floorplan else {}
     return {
         **extra,
         # per wall-clock second

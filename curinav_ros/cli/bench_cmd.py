@@ -71,6 +71,20 @@ def _run_sim(args: argparse.Namespace) -> int:
             )
             + ")"
         )
+    if "switch_s" in r:
+        from curinav_ros.bench.sim_bench import SWITCH_GOAL_RANGE
+
+        lo, hi = SWITCH_GOAL_RANGE
+        print(
+            f"  switch B={int(r['switch_batch'])} robots to a prepared {w:g} x {h:g} m map "
+            f"(training thread), ms: {1e3 * r['switch_s']:.1f} ({1e3 * r['switch_cpu_s']:.1f} CPU ms); "
+            f"with a {lo:g}-{hi:g} m geodesic goal range {1e3 * r['switch_range_s']:.1f} "
+            f"({1e3 * r['switch_range_cpu_s']:.1f} CPU ms)"
+        )
+        print(
+            f"    (prepared ahead in the background: {r['switch_prepare_s']:.2f} s per map, "
+            f"{r['switch_range_prepare_s']:.2f} s with the goal range's distance fields)"
+        )
     print(f"  (fast and naive laser agree to {r['laser_max_abs_diff_m']:.1e} m; "
           f"{int(r['cpu_count'])} cores, 1-min load average {r['load_1min_before']:.2f} before the run)")
     return 0

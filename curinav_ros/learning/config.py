@@ -8,6 +8,8 @@ from pathlib import Path
 from typing import Any
 
 from curinav_ros.core.config import ConfigError, SimConfig, build_dataclass, read_yaml
+from curinav_ros.core.maps import MapError, resolve_map_path
+from curinav_ros.core.mapstream import MapEntry, parse_map_list
 
 
 @dataclass(frozen=True)
@@ -73,6 +75,29 @@ class RunConfig:
     stop_at_success: float = 1.01  # stop early when an evaluation reaches this (>1 = never)
     max_wall_s: float = 0.0  # stop after this much wall time over all resumes (0 = no limit)
     tensorboard: bool = False  # also write progress and losses as TensorBoard scalars under tb/
+    # Training on a stream of maps (core/mapstream.py): a list mixing bundled map
+    # names, map_server YAML paths and generator specs ({family, width: [lo, hi],
+    # height: [lo, hi], resolution, seeds: [lo, hi], clutter: [lo, hi], slam}).
+    # Empty = train on run.map alone, the paper's setting. The evaluator always
+    # validates on run.map.
+    maps: tuple[MapEntry, ...] = field(default=(), metadata={"parse": parse_map_list})
+    # Each worker moves to its next map after this many of its training episodes
+    # (over all its robots); the map sequence is drawn from the worker's seed.
+    map_switch_episodes: int = 200
+    # Build the next map in a background thread while the current one trains.
+    map_prefetch: bool = True
+
+
+@dataclass(frozen=True)
+class CurriculumConfig:
+    """Widens the geodesic goal range (sim.task.goal_distance_min..max) as training
+    success rises; each worker keeps its own, from its own episodes."""
+
+    enabled: bool = False  # off: episodes use the whole configured range (the paper: no range)
+    start_max: float = 2.0  # m, the range's upper end at the start
+    step: float = 1.0  # m added to the upper end at each widening
+    success: float = 0.8  # training success ratio over a window that widens the range
+    window_episodes: int = 200  # episodes per window (a worker's, over all its robots)
 
 
 @dataclass(frozen=True)
@@ -83,6 +108,7 @@ class TrainConfig:
     icm: IcmConfig = field(default_factory=IcmConfig)
     run: RunConfig = field(default_factory=RunConfig)
     sim: SimConfig = field(default_factory=SimConfig)
+    curriculum: CurriculumConfig = field(default_factory=CurriculumConfig)
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -117,7 +143,27 @@ class TrainConfig:
                 "run.eval_average_halflife_updates",
                 self.run.eval_average_halflife_updates,
             ),
+            (self.run.map_switch_episodes >= 1, "run.map_switch_episodes", self.run.map_switch_episodes),
         ]
+        cur = self.curriculum
+        if cur.enabled:
+            task = self.sim.task
+            checks += [
+                (task.goal_distance_max > 0, "sim.task.goal_distance_max (curriculum.enabled needs a range)",
+                 task.goal_distance_max),
+                (cur.start_max > task.goal_distance_min, "curriculum.start_max (must exceed "
+                 f"sim.task.goal_distance_min {task.goal_distance_min!r})", cur.start_max),
+                (cur.step > 0, "curriculum.step", cur.step),
+                (0 < cur.success <= 1, "curriculum.success", cur.success),
+                (cur.window_episodes >= 1, "curriculum.window_episodes", cur.window_episodes),
+            ]
         for ok, name, value in checks:
             if not ok:
                 raise ConfigError(f"{where}: {name} has an invalid value {value!r}")
+        self.sim.validate(f"{where}: sim")
+        for i, entry in enumerate(self.run.maps):
+            if isinstance(entry, str):
+                try:
+                    resolve_map_path(entry)
+                except MapError as exc:
+                    raise ConfigError(f"{where}: run.maps[{i}]: {exc}") from None

@@ -19,6 +19,7 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
+from curinav_ros.core.mapstream import MapPrefetcher, MapStream
 from curinav_ros.core.sim import NavSim
 from curinav_ros.core.world import FORWARD
 from curinav_ros.learning.config import TrainConfig
@@ -47,6 +48,9 @@ COUNTS = (
     "value_loss_sum",
     "icm_inverse_loss_sum",
     "icm_forward_loss_sum",
+    "map_switches",  # moves to the next map of run.maps
+    "map_switch_s",  # seconds the training thread spent in them (swap, new episodes, any wait)
+    "map_wait_s",  # of which waiting for a map the background thread had not finished
 )
 _C = {name: i for i, name in enumerate(COUNTS)}
 # Where a worker's time goes, as `curinav bench train --breakdown` reports it.
@@ -137,7 +141,27 @@ class Worker:
         self.config = config
         self.shared = shared
         self.counts = shared.counts[rank]  # this worker's own row
-        self.sim = NavSim(config.run.map, config.run.robots_per_worker, config.sim)
+        # A stream of maps (run.maps), drawn from this worker's seed; else run.map alone.
+        self.maps: MapStream | None = None
+        self.prefetch: MapPrefetcher | None = None
+        self.map_label = config.run.map
+        self.map_index = 0  # which map of the stream this worker trains on
+        self.episodes_on_map = 0
+        first: object = config.run.map
+        if config.run.maps:
+            self.maps = MapStream(config.run.maps, seed, config.sim)
+            first = self.maps.build(0)
+            self.map_label = self.maps.choice(0).label
+            if config.run.map_prefetch:
+                self.prefetch = MapPrefetcher(self.maps, first=1)
+        self.sim = NavSim(first, config.run.robots_per_worker, config.sim)
+        # The goal-distance curriculum (its upper end; the sampler draws in [min, upper]).
+        self.curriculum_max = 0.0
+        self._window = [0, 0]  # episodes, reached in the current curriculum window
+        if config.curriculum.enabled:
+            task = config.sim.task
+            self.curriculum_max = min(config.curriculum.start_max, task.goal_distance_max)
+            self.sim.sampler.set_goal_distance_range(task.goal_distance_min, self.curriculum_max)
         self.beams = config.sim.laser.num_beams
         self.actor_critic = ActorCritic(shared.actor_critic.spec)
         self.icm = ICM(shared.icm.spec) if shared.icm is not None else None
@@ -192,8 +216,12 @@ class Worker:
                 with self._phase("simulator"):
                     self.obs = torch.from_numpy(self.sim.reset_done())
                 row = self.counts
-                row[_C["episodes"]] += int(done.sum())
-                row[_C["episodes_reached"]] += int(r.info["reached"].sum())
+                ended, reached = int(done.sum()), int(r.info["reached"].sum())
+                self.episodes_on_map += ended
+                if self.curriculum_max > 0.0:
+                    self._curriculum(ended, reached)
+                row[_C["episodes"]] += ended
+                row[_C["episodes_reached"]] += reached
                 row[_C["episodes_collided"]] += int(r.info["collided"].sum())
                 row[_C["episode_steps"]] += int(r.info["steps"][done].sum())
             else:
@@ -215,6 +243,45 @@ class Worker:
             state=None if entering is None else (entering[0].detach(), entering[1].detach()),
             bootstrap=bootstrap,
         )
+
+    def _curriculum(self, ended: int, reached: int) -> None:
+        """Widen the goal range by curriculum.step once a window of this worker's
+        episodes reaches curriculum.success (up to sim.task.goal_distance_max)."""
+        cur, task = self.config.curriculum, self.config.sim.task
+        self._window[0] += ended
+        self._window[1] += reached
+        if self._window[0] < cur.window_episodes:
+            return
+        if self._window[1] >= cur.success * self._window[0] and self.curriculum_max < task.goal_distance_max:
+            self.curriculum_max = min(self.curriculum_max + cur.step, task.goal_distance_max)
+            self.sim.sampler.set_goal_distance_range(task.goal_distance_min, self.curriculum_max)
+        self._window = [0, 0]
+
+    def switch_map_if_due(self) -> bool:
+        """Between rollouts: after run.map_switch_episodes episodes on this map, move
+        every robot to the stream's next map. The running episodes end there as a
+        truncation (the last rollout bootstrapped from V(s_T)), new ones start, and
+        the LSTM state is zeroed."""
+        if self.maps is None or self.episodes_on_map < self.config.run.map_switch_episodes:
+            return False
+        t0 = time.perf_counter()
+        wait0 = self.prefetch.wait_s if self.prefetch is not None else 0.0
+        self.map_index += 1
+        if self.prefetch is not None:
+            choice, prepared = self.prefetch.take()
+        else:
+            choice, prepared = self.maps.choice(self.map_index), self.maps.build(self.map_index)
+        with self._phase("simulator"):
+            self.obs = torch.from_numpy(self.sim.set_map(prepared))
+        self.map_label = choice.label
+        self.episodes_on_map = 0
+        self.starts = torch.ones(self.sim.num_robots)
+        row = self.counts
+        row[_C["map_switches"]] += 1
+        row[_C["map_switch_s"]] += time.perf_counter() - t0
+        if self.prefetch is not None:
+            row[_C["map_wait_s"]] += self.prefetch.wait_s - wait0
+        return True
 
     def update(self, ro: Rollout) -> None:
         a3c, icm_cfg = self.config.a3c, self.config.icm
@@ -309,6 +376,7 @@ class Worker:
 
     def train_once(self) -> None:
         """One A3C iteration: pull the shared weights, collect a rollout, push an update."""
+        self.switch_map_if_due()
         with self._phase("sync"):
             self.sync()
         self.update(self.collect())
