@@ -121,7 +121,7 @@ class EpisodeSampler:
         # Goal sources of the range draw: clear cells drawn once per map from a fixed seed.
         n_src = min(task.goal_sources, self.num_clear_cells)
         self._source_cells = np.random.default_rng(0).choice(self.num_clear_cells, n_src, replace=False)
-        self._fields: dict[int, np.ndarray] = {}
+        self._fields: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._coarse_grid: tuple[int, np.ndarray] | None = None
 
     def set_goal_distance_range(self, lo: float, hi: float) -> None:
@@ -177,18 +177,21 @@ class EpisodeSampler:
             self._coarse_grid = (f, padded.reshape(hp // f, f, wp // f, f).any(axis=(1, 3)))
         return self._coarse_grid
 
-    def goal_field(self, j: int) -> tuple[int, np.ndarray]:
-        """Goal source j (a clear cell, the same for every run on this map) and its distance
-        field (m, float32 over the coarse grid, inf where unreachable), computed on first use;
+    def goal_field(self, j: int) -> tuple[int, np.ndarray, np.ndarray]:
+        """Goal source j (a clear cell, the same for every run on this map), the clear cells
+        its distance field reaches (indices, int32) sorted by their distance from it, and
+        those distances (m, float32, ascending); computed on first use, and
         ``prepare_goal_fields`` computes them all ahead."""
         if j not in self._fields:
             f, coarse = self._coarse()
             k = int(self._source_cells[j])
-            d = _distance_field(
-                coarse, int(self._rows[k]) // f, int(self._cols[k]) // f, _MOVES, np.inf
-            )
-            self._fields[j] = d * np.float32(f * self.map.resolution)
-        return int(self._source_cells[j]), self._fields[j]
+            d = _distance_field(coarse, int(self._rows[k]) // f, int(self._cols[k]) // f, _MOVES, np.inf)
+            per_cell = d[self._rows // f, self._cols // f] * np.float32(f * self.map.resolution)
+            reached = np.flatnonzero(np.isfinite(per_cell) & (self._comp == self._comp[k]))
+            order = reached[np.argsort(per_cell[reached], kind="stable")].astype(np.int32)
+            self._fields[j] = (order, per_cell[order])
+        order, dists = self._fields[j]
+        return int(self._source_cells[j]), order, dists
 
     def prepare_goal_fields(self) -> None:
         """Compute every goal source's distance field now (off the training hot path)."""
@@ -197,24 +200,25 @@ class EpisodeSampler:
 
     def _sample_in_range(self, rng: np.random.Generator, lo: float, hi: float) -> Episode:
         """One end is one of ``task.goal_sources`` fixed clear cells of the map (drawn once
-        per map), the other uniform over the clear cells, kept when its distance to the
-        source is in [lo, hi]; which end is the goal is drawn too. The distance is the
-        straight line when the segment is clear, else the source's distance field (8
-        directions over cells of about 0.1 m: a few % above the true geodesic). After
-        ``max_sample_tries`` misses the pair nearest to the range is taken
-        (``range_misses`` counts those), so a map smaller than the range still trains."""
+        per map), the other uniform over the clear cells whose distance to it is in
+        [lo, hi]; which end is the goal is drawn too. The distance is the straight line
+        when the segment is clear, else the source's distance field (16 directions over
+        cells of about 0.1 m: a few % above the true geodesic). After ``max_sample_tries``
+        misses the pair nearest to the range is taken (``range_misses`` counts those), so a
+        map smaller than the range still trains."""
         task = self.task
         sep = max(task.min_start_goal_distance, task.goal_radius)
-        f, _ = self._coarse()
         best: Episode | None = None
         best_gap = math.inf
         for _ in range(task.max_sample_tries):
             j = int(rng.integers(self._source_cells.shape[0]))
-            src, field = self.goal_field(j)
-            k = int(rng.integers(self.num_clear_cells))
-            d = float(field[int(self._rows[k]) // f, int(self._cols[k]) // f])
-            if not math.isfinite(d) or self._comp[k] != self._comp[src]:
+            src, order, dists = self.goal_field(j)
+            if order.size == 0:
                 continue
+            a = int(np.searchsorted(dists, lo, side="left"))
+            b = int(np.searchsorted(dists, hi, side="right"))
+            i = int(rng.integers(a, b)) if b > a else int(rng.integers(order.size))
+            k, d = int(order[i]), float(dists[i])
             ax, ay = self._cell_point(rng, src)
             bx, by = self._cell_point(rng, k)
             euclid = math.hypot(bx - ax, by - ay)
