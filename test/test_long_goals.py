@@ -5,6 +5,7 @@ that the defaults keep the paper's behaviour exactly."""
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -136,3 +137,42 @@ def test_config_errors_name_the_field_and_value(data: dict, field: str) -> None:
     with pytest.raises(ConfigError, match=field.replace(".", r"\.")) as exc:
         SimConfig.from_dict(data, "sim.yaml")
     assert "sim.yaml" in str(exc.value)
+
+
+def test_checkpoint_keeps_the_encoding_and_old_checkpoints_read_linear(tmp_path) -> None:
+    from curinav_ros.learning.checkpoint import save_random_policy
+    from curinav_ros.learning.policy import Policy, default_model_path
+
+    path = tmp_path / "log.pt"
+    save_random_policy(path, SimConfig(observation=ObservationConfig("log", 2.0)))
+    assert Policy.load(path).sim_config.observation == ObservationConfig("log", 2.0)
+    # the bundled Map1 policy predates the field: it reads as the paper's linear scaling
+    assert Policy.load(default_model_path()).sim_config.observation == ObservationConfig()
+
+
+def test_evaluation_cap_scales_with_the_geodesic_distance(hall: object) -> None:
+    import torch
+
+    from curinav_ros.learning.evaluation import evaluate, geodesic_distances
+    from curinav_ros.learning.networks import ActorCritic, NetworkSpec
+
+    torch.manual_seed(0)
+    model = ActorCritic(NetworkSpec(num_beams=72, use_lstm=True))
+    with torch.no_grad():  # a policy that only turns left: every episode runs to its cap
+        for p in model.parameters():
+            p.zero_()
+        model.policy.bias[1] = 1.0
+    task = TaskConfig(
+        max_steps_eval=5, goal_distance_min=2.0, goal_distance_max=6.0, step_cap_per_geodesic=0.2
+    )
+    cfg = SimConfig(task=task)
+    sim = NavSim(hall, 1, cfg)
+    rng = np.random.default_rng(4)
+    episodes = [sim.sampler.sample(rng) for _ in range(6)]
+    res = evaluate(model, hall, episodes, cfg)
+    geo = geodesic_distances(NavSim(hall, 1, cfg), episodes)
+    caps = np.maximum(5, np.ceil(0.2 * geo / 0.06)).astype(int)
+    assert res.timeout.all() and (caps > 5).all()
+    np.testing.assert_array_equal(res.steps, caps)
+    fixed = evaluate(model, hall, episodes, SimConfig(task=replace(task, step_cap_per_geodesic=0.0)))
+    assert fixed.timeout.all() and (fixed.steps == 5).all()
