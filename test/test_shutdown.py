@@ -12,6 +12,7 @@ from __future__ import annotations
 import fcntl
 import os
 import pty
+import random
 import select
 import signal
 import subprocess
@@ -280,6 +281,32 @@ def test_children_end_soon_after_the_coordinator_is_killed(box_map, tmp_path):
         run.kill()
         for pid in session_pids(run.sid):
             os.kill(pid, signal.SIGKILL)
+
+
+def test_sigkill_of_the_whole_run_at_random_moments_leaves_a_loadable_checkpoint(box_map, tmp_path):
+    """checkpoint_interval_s 0: the coordinator rewrites checkpoint.pt on every
+    pass of its loop, so SIGKILL of the whole group at a random moment often
+    lands inside a write. The checkpoint on disk still loads every time (temp
+    file + rename), and the next start resumes from it."""
+    rng = random.Random(20261214)
+    out = tmp_path / "run"
+    cfg = write_config(tmp_path / "cfg.yaml", box_map, checkpoint_interval_s=0.0)
+    steps = []
+    for attempt in range(4):
+        progress = out / "progress.csv"
+        rows = len(progress.read_text().splitlines()) - 1 if progress.is_file() else 0
+        run = Run(out, cfg, resume=attempt > 0)
+        try:
+            run.wait_until_evaluated(rows=rows + 1)  # this start is training and saving
+            time.sleep(rng.uniform(0.0, 1.5))
+            os.killpg(run.sid, signal.SIGKILL)
+            run.proc.wait(timeout=EXIT_WITHIN_S)
+        finally:
+            run.kill()
+        data = load_checkpoint(out / "checkpoint.pt")  # raises CheckpointError if torn
+        steps.append(data["counters"]["env_steps"])
+        assert data["optim_actor_critic"]["state"]
+    assert steps == sorted(steps) and steps[-1] > steps[0]  # each start went on from the last
 
 
 def test_group_signal_while_children_start(box_map, tmp_path):

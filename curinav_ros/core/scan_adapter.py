@@ -134,11 +134,12 @@ class ScanAdapter:
                 f"angle_increment {inc:g} has the wrong sign for angle_min {g.angle_min:g} "
                 f"-> angle_max {g.angle_max:g}"
             )
-        expected = int(round(span / inc)) + 1
-        if abs(expected - g.num_readings) > self.config.length_tolerance:
+        beams = span / inc + 1.0  # inf or huge for a subnormal increment
+        expected = int(round(beams)) if math.isfinite(beams) and beams < 1e9 else None
+        if expected is None or abs(expected - g.num_readings) > self.config.length_tolerance:
             raise ScanError(
                 f"ranges has {g.num_readings} values but angle_min/angle_max/angle_increment "
-                f"({g.angle_min:g}, {g.angle_max:g}, {inc:g}) describe {expected} beams"
+                f"({g.angle_min:g}, {g.angle_max:g}, {inc:g}) describe {expected or beams:g} beams"
             )
         n_target = self.laser.num_beams
         t_inc = self.laser.angle_increment
