@@ -35,4 +35,5 @@ def test_bench_cli(capsys):
     assert main(["bench", "sim", "--seconds", "0.02", "--batch", "2", "--map", "map2"]) == 0
     out = capsys.readouterr().out
     assert "env steps/s, B=1" in out and "robot-steps/s, B=2" in out and "speed-up" in out
+    assert "switch B=2 robots to a prepared 40 x 30 m map" in out and "geodesic goal range" in out
     assert main(["bench", "sim", "--seconds", "0"]) == 2

@@ -64,6 +64,16 @@ def test_range_draw_is_deterministic_and_follows_a_curriculum(hall: object) -> N
         a.sampler.set_goal_distance_range(3.0, 2.0)
 
 
+def test_goal_fields_reach_only_as_far_as_the_configured_range(hall: object) -> None:
+    sim = NavSim(hall, 1, SimConfig(task=TaskConfig(goal_distance_min=0.5, goal_distance_max=3.0)))
+    _, order, dists = sim.sampler.goal_field(0)
+    assert 0 < order.size < sim.sampler.num_clear_cells and dists.max() <= 3.0 + 0.3
+    assert np.all(np.diff(dists) >= 0)
+    full = NavSim(hall, 1)  # no range: the whole region
+    _, order_all, _ = full.sampler.goal_field(0)
+    assert order_all.size > order.size
+
+
 def test_a_range_the_map_cannot_hold_takes_the_nearest_pair() -> None:
     sim = NavSim("map1", 1, SimConfig(task=TaskConfig(goal_distance_min=30.0, goal_distance_max=40.0,
                                                       max_sample_tries=50)))

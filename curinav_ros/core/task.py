@@ -179,14 +179,18 @@ class EpisodeSampler:
 
     def goal_field(self, j: int) -> tuple[int, np.ndarray, np.ndarray]:
         """Goal source j (a clear cell, the same for every run on this map), the clear cells
-        its distance field reaches (indices, int32) sorted by their distance from it, and
-        those distances (m, float32, ascending); computed on first use, and
-        ``prepare_goal_fields`` computes them all ahead."""
+        its distance field reaches within ``task.goal_distance_max`` (all when that is 0;
+        indices, int32) sorted by their distance from it, and those distances (m, float32,
+        ascending); computed on first use, and ``prepare_goal_fields`` computes them all ahead."""
         if j not in self._fields:
             f, coarse = self._coarse()
             k = int(self._source_cells[j])
-            d = _distance_field(coarse, int(self._rows[k]) // f, int(self._cols[k]) // f, _MOVES, np.inf)
-            per_cell = d[self._rows // f, self._cols // f] * np.float32(f * self.map.resolution)
+            cell = f * self.map.resolution
+            # The field reaches as far as task.goal_distance_max (no draw asks for more;
+            # on a 100 m map it keeps both the time and the memory of a field small).
+            limit = self.task.goal_distance_max / cell + 2.0 if self.task.goal_distance_max > 0 else np.inf
+            d = _distance_field(coarse, int(self._rows[k]) // f, int(self._cols[k]) // f, _MOVES, limit)
+            per_cell = d[self._rows // f, self._cols // f] * np.float32(cell)
             reached = np.flatnonzero(np.isfinite(per_cell) & (self._comp == self._comp[k]))
             order = reached[np.argsort(per_cell[reached], kind="stable")].astype(np.int32)
             self._fields[j] = (order, per_cell[order])

@@ -20,7 +20,7 @@ import torch
 import torch.nn.functional as F
 
 from curinav_ros.core.mapstream import MapPrefetcher, MapStream
-from curinav_ros.core.sim import NavSim
+from curinav_ros.core.sim import NavSim, PreparedMap
 from curinav_ros.core.world import FORWARD
 from curinav_ros.learning.config import TrainConfig
 from curinav_ros.learning.losses import a3c_loss, icm_loss, intrinsic_reward, n_step_returns
@@ -147,7 +147,7 @@ class Worker:
         self.map_label = config.run.map
         self.map_index = 0  # which map of the stream this worker trains on
         self.episodes_on_map = 0
-        first: object = config.run.map
+        first: str | PreparedMap = config.run.map
         if config.run.maps:
             self.maps = MapStream(config.run.maps, seed, config.sim)
             first = self.maps.build(0)
