@@ -49,7 +49,14 @@ INSTALL_REQUIRES = [
 ]
 TENSORBOARD_REQUIRES = ["tensorboard"]  # curinav train --tensorboard
 # test_colcon builds for real; the TensorBoard logging is tested too
-TEST_REQUIRES = ["pytest", "hypothesis", "ruff", "colcon-common-extensions", "colcon-ros", *TENSORBOARD_REQUIRES]
+TEST_REQUIRES = [
+    "pytest",
+    "hypothesis",  # test_fuzz
+    "ruff",
+    "colcon-common-extensions",
+    "colcon-ros",
+    *TENSORBOARD_REQUIRES,
+]
 
 ENTRY_POINTS = {
     "curinav": "curinav_ros.cli.main:main",

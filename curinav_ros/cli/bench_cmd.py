@@ -85,8 +85,10 @@ def _run_sim(args: argparse.Namespace) -> int:
             f"    (prepared ahead in the background: {r['switch_prepare_s']:.2f} s per map, "
             f"{r['switch_range_prepare_s']:.2f} s with the goal range's distance fields)"
         )
-    print(f"  (fast and naive laser agree to {r['laser_max_abs_diff_m']:.1e} m; "
-          f"{int(r['cpu_count'])} cores, 1-min load average {r['load_1min_before']:.2f} before the run)")
+    print(
+        f"  (fast and naive laser agree to {r['laser_max_abs_diff_m']:.1e} m; "
+        f"{int(r['cpu_count'])} cores, 1-min load average {r['load_1min_before']:.2f} before the run)"
+    )
     return 0
 
 
@@ -265,10 +267,49 @@ def _run_solve(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_soak(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--minutes", type=float, default=30.0, help="duration, minutes (default 30)")
+    parser.add_argument("--rate", type=float, default=10.0, help="sim_node realtime rate, Hz (default 10)")
+    parser.add_argument("--domain-id", type=int, default=61, help="ROS domain id of the run (default 61)")
+    parser.add_argument("--log-dir", default="", help="node logs (default: a temporary directory)")
+    parser.set_defaults(func=_run_soak)
+
+
+def _run_soak(args: argparse.Namespace) -> int:
+    from curinav_ros.bench.soak_bench import LATE_FACTOR, bench_soak
+    from curinav_ros.bench.train_bench import load_note
+
+    if not args.minutes > 0:
+        raise ValueError(f"--minutes must be > 0, got {args.minutes}")
+    if not 0.1 <= args.rate <= 100.0:
+        raise ValueError(f"--rate must be in [0.1, 100] Hz, got {args.rate}")
+    print(
+        f"curinav bench soak: sim_node (realtime, {args.rate:g} Hz) + policy_node (trigger scan) over "
+        f"localhost DDS, domain {args.domain_id}, {args.minutes:g} min; {load_note()}",
+        flush=True,
+    )
+    r = bench_soak(args.minutes, args.rate, args.domain_id, log_dir=args.log_dir)
+    lat = r.latency_ms
+    missed = max(0, r.expected_scans - r.scans)
+    print(
+        f"  scans {r.scans:,} of {r.expected_scans:,} expected ({missed:,} missed); "
+        f"late cycles (> {LATE_FACTOR:g} periods) {r.late_cycles}"
+    )
+    print(f"  commands {r.commands:,}; scans without a command before the next scan {r.unanswered_scans}")
+    print(
+        f"  scan-to-command latency ms: p50 {lat['p50']:.2f}  p99 {lat['p99']:.2f}  "
+        f"p99.9 {lat['p999']:.2f}  max {lat['max']:.2f}"
+    )
+    for name, (end, growth) in r.rss_mb.items():
+        print(f"  {name}: RSS {end:.1f} MB at the end, growth {growth:+.3f} MB/min")
+    return 0
+
+
 BENCHMARKS: dict[str, tuple[str, Registrar]] = {
     "sim": ("simulator speed: laser, env steps at B=1 and batched", _add_sim),
     "train": ("training throughput: env steps/s and updates/s of the A3C workers", _add_train),
     "policy": ("policy_node scan-to-command latency p50/p99", _add_policy),
+    "soak": ("sim_node + policy_node over DDS for minutes: late cycles, latency, RSS growth", _add_soak),
     "solve": ("wall time until a best.pt reaches the target on validation and test, per seed", _add_solve),
 }
 
