@@ -100,15 +100,15 @@ def test_checkpoint_round_trip_gives_identical_actions(trained):
     loaded = Policy.load(out / "checkpoint.pt")
     rng = np.random.default_rng(0)
     state = in_memory.initial_state(1)
-    actions = []
     with torch.no_grad():
         for _ in range(200):
             obs = rng.random(75).astype(np.float32)
-            logits, _, state = in_memory(torch.from_numpy(obs).unsqueeze(0), state)
-            expected = int(logits.argmax(dim=1))
-            assert loaded.act(obs) == expected
-            actions.append(expected)
-    assert len(set(actions)) > 1  # a model that always does one thing would prove little
+            logits, value, state = in_memory(torch.from_numpy(obs).unsqueeze(0), state)
+            assert loaded.act(obs) == int(logits.argmax(dim=1))
+            # the whole distribution and the value, not only the argmax (a short run's
+            # policy may pick the same action for every one of these inputs)
+            np.testing.assert_allclose(loaded.last_probs, torch.softmax(logits[0], 0).numpy(), rtol=1e-5)
+            assert loaded.last_value == pytest.approx(float(value[0]), rel=1e-5, abs=1e-6)
     # weights_only loading: the file is plain tensors and primitives
     raw = torch.load(out / "checkpoint.pt", weights_only=True)
     assert raw["format"] == "curinav-checkpoint" and raw["optim_actor_critic"]["state"]
