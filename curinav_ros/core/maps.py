@@ -8,14 +8,13 @@ are treated as occupied: the robot never drives where the map is unsure.
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from curinav_ros.core.config import read_yaml
+from curinav_ros.core.files import atomic_write_bytes
 from curinav_ros.resources import bundled_map_names, maps_dir
 
 
@@ -237,16 +236,5 @@ def save_map(grid: OccupancyMap, yaml_path: str | Path, comment: str | None = No
 
 
 def atomic_write_file(path: Path, data: bytes) -> None:
-    """Write ``data`` to a temp file beside ``path``, then rename it over ``path``."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        os.fchmod(fd, 0o644)
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    """Write ``data`` to ``path`` atomically (core.files)."""
+    atomic_write_bytes(path, lambda f: f.write(data))

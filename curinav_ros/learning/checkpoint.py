@@ -10,14 +10,13 @@ format version, or another architecture / observation size.
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import torch
 
 from curinav_ros.core.config import ConfigError, SimConfig, build_dataclass
+from curinav_ros.core.files import atomic_write_bytes  # noqa: F401 - re-exported for learning/
 from curinav_ros.core.observation import observation_size
 from curinav_ros.learning.config import TrainConfig
 from curinav_ros.learning.networks import ICM, ActorCritic, IcmSpec, NetworkSpec
@@ -28,23 +27,6 @@ VERSION = 1
 
 class CheckpointError(ValueError):
     """A checkpoint cannot be used; the message says which file and why."""
-
-
-def atomic_write_bytes(path: Path, write: Any) -> None:
-    """Call ``write(file)`` on a temp file beside ``path``, then rename it over ``path``."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        os.fchmod(fd, 0o644)  # mkstemp makes 0600; results are meant to be shared
-        with os.fdopen(fd, "wb") as f:
-            write(f)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def save_checkpoint(
