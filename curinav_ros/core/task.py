@@ -339,6 +339,24 @@ def _visible(clear, r0, c0, r1, c1):  # pragma: no cover - compiled
     return True
 
 
+@njit(cache=True, nogil=True)
+def _move_ok(clear, r, c, dr, dc):  # pragma: no cover - compiled
+    """A grid move of the path searches from (r, c) by (dr, dc): it lands on a clear
+    cell of the grid and cuts no corner (the cells it passes through are clear too)."""
+    h, w = clear.shape
+    rr = r + dr
+    cc = c + dc
+    if rr < 0 or rr >= h or cc < 0 or cc >= w or not clear[rr, cc]:
+        return False
+    if abs(dr) + abs(dc) == 2 and not (clear[r + dr, c] and clear[r, c + dc]):
+        return False
+    if abs(dr) == 2 and not (clear[r + dr // 2, c] and clear[r + dr // 2, c + dc]):
+        return False
+    if abs(dc) == 2 and not (clear[r, c + dc // 2] and clear[r + dr, c + dc // 2]):
+        return False
+    return True
+
+
 @njit(cache=True)
 def _astar_pulled(clear, r0, c0, r1, c1, pr0, pc0, pr1, pc1, moves):  # pragma: no cover - compiled
     """Length in cells of the pulled-tight A* path from point (pr0, pc0) via cells
@@ -369,17 +387,10 @@ def _astar_pulled(clear, r0, c0, r1, c1, pr0, pc0, pr1, pc1, moves):  # pragma: 
         for k in range(moves.shape[0]):
             dr = moves[k, 0]
             dc = moves[k, 1]
+            if not _move_ok(clear, r, c, dr, dc):
+                continue
             rr = r + dr
             cc = c + dc
-            if rr < 0 or rr >= h or cc < 0 or cc >= w or not clear[rr, cc]:
-                continue
-            # No corner cutting: the cells a move passes through must be clear too.
-            if abs(dr) + abs(dc) == 2 and not (clear[r + dr, c] and clear[r, c + dc]):
-                continue
-            if abs(dr) == 2 and not (clear[r + dr // 2, c] and clear[r + dr // 2, c + dc]):
-                continue
-            if abs(dc) == 2 and not (clear[r, c + dc // 2] and clear[r + dr, c + dc // 2]):
-                continue
             nxt = rr * w + cc
             if done[nxt]:
                 continue
@@ -470,18 +481,12 @@ def _distance_field(clear, r0, c0, moves, limit):  # pragma: no cover - compiled
         for k in range(nm):
             dr = moves[k, 0]
             dc = moves[k, 1]
+            if not _move_ok(clear, r, c, dr, dc):
+                continue
             rr = r + dr
             cc = c + dc
-            if rr < 0 or rr >= h or cc < 0 or cc >= w or not clear[rr, cc]:
-                continue
             nxt = rr * w + cc
             if done[nxt]:
-                continue
-            if abs(dr) + abs(dc) == 2 and not (clear[r + dr, c] and clear[r, c + dc]):
-                continue
-            if abs(dr) == 2 and not (clear[r + dr // 2, c] and clear[r + dr // 2, c + dc]):
-                continue
-            if abs(dc) == 2 and not (clear[r, c + dc // 2] and clear[r + dr, c + dc // 2]):
                 continue
             d = d0 + step[k]
             if d < dist[nxt] and d <= limit:
