@@ -283,6 +283,11 @@ def test_children_end_soon_after_the_coordinator_is_killed(box_map, tmp_path):
             os.kill(pid, signal.SIGKILL)
 
 
+def _last_env_steps(progress: Path) -> int:
+    lines = progress.read_text().splitlines()
+    return int(lines[-1].split(",")[0]) if len(lines) > 1 else 0
+
+
 def test_sigkill_of_the_whole_run_at_random_moments_leaves_a_loadable_checkpoint(box_map, tmp_path):
     """checkpoint_interval_s 0: the coordinator rewrites checkpoint.pt on every
     pass of its loop, so SIGKILL of the whole group at a random moment often
@@ -291,13 +296,19 @@ def test_sigkill_of_the_whole_run_at_random_moments_leaves_a_loadable_checkpoint
     rng = random.Random(20261214)
     out = tmp_path / "run"
     cfg = write_config(tmp_path / "cfg.yaml", box_map, checkpoint_interval_s=0.0)
-    steps = []
+    steps = [0]
+    progress = out / "progress.csv"
     for attempt in range(4):
-        progress = out / "progress.csv"
-        rows = len(progress.read_text().splitlines()) - 1 if progress.is_file() else 0
         run = Run(out, cfg, resume=attempt > 0)
         try:
-            run.wait_until_evaluated(rows=rows + 1)  # this start is training and saving
+            # This start is training and saving: an evaluation reports more env steps
+            # than the last checkpoint held (the first ones may come while the
+            # workers still start up).
+            end = time.monotonic() + 180.0
+            while not (progress.is_file() and _last_env_steps(progress) > steps[-1]):
+                assert run.proc.poll() is None, run.finish()[1]
+                assert time.monotonic() < end, "this start never trained"
+                time.sleep(0.2)
             time.sleep(rng.uniform(0.0, 1.5))
             os.killpg(run.sid, signal.SIGKILL)
             run.proc.wait(timeout=EXIT_WITHIN_S)
@@ -306,7 +317,7 @@ def test_sigkill_of_the_whole_run_at_random_moments_leaves_a_loadable_checkpoint
         data = load_checkpoint(out / "checkpoint.pt")  # raises CheckpointError if torn
         steps.append(data["counters"]["env_steps"])
         assert data["optim_actor_critic"]["state"]
-    assert steps == sorted(steps) and steps[-1] > steps[0]  # each start went on from the last
+    assert steps == sorted(steps) and steps[-1] > steps[1]  # each start went on from the last
 
 
 def test_group_signal_while_children_start(box_map, tmp_path):
