@@ -140,3 +140,30 @@ def test_learning_rate_schedule_decays_linearly_then_holds():
     assert A3CConfig().lr_factor(10**9) == 1.0  # the paper's constant rate by default
     a3c = A3CConfig(lr_anneal_env_steps=1000, lr_final_fraction=0.1)
     assert [a3c.lr_factor(s) for s in (0, 500, 1000, 5000)] == pytest.approx([1.0, 0.55, 0.1, 0.1])
+
+
+def test_normalized_advantages_have_zero_mean_unit_std_and_ignore_the_reward_scale():
+    torch.manual_seed(0)
+    logits = torch.randn(5, 4, 3, requires_grad=True)
+    values = torch.randn(5, 4)
+    actions = torch.randint(0, 3, (5, 4))
+    rets = torch.randn(5, 4)
+    raw = a3c_loss(logits, values, actions, rets, 0.0, 0.5, normalize_advantages=False)
+    norm = a3c_loss(logits, values, actions, rets, 0.0, 0.5, normalize_advantages=True)
+    # 10x the returns and values: 10x the raw advantages, the same normalized ones
+    norm10 = a3c_loss(logits, 10 * values, actions, 10 * rets, 0.0, 0.5, normalize_advantages=True)
+    assert norm.policy.item() == pytest.approx(norm10.policy.item(), rel=1e-5)
+    assert norm.policy.item() != pytest.approx(raw.policy.item(), rel=1e-3)
+    # the policy loss is -sum(log pi(a) * A_norm) / B: A_norm from the formula
+    adv = rets - values
+    a_norm = (adv - adv.mean()) / adv.std()
+    taken = torch.log_softmax(logits, -1).gather(-1, actions.unsqueeze(-1)).squeeze(-1)
+    assert norm.policy.item() == pytest.approx(-(taken * a_norm).sum().item() / 4, rel=1e-5)
+    # the value loss does not change
+    assert norm.value.item() == pytest.approx(raw.value.item())
+
+
+def test_normalizing_equal_advantages_stays_finite():
+    out = a3c_loss(torch.zeros(3, 2, 3), torch.zeros(3, 2), torch.zeros(3, 2, dtype=torch.long),
+                   torch.ones(3, 2), 0.01, 0.5, normalize_advantages=True)
+    assert torch.isfinite(out.total)

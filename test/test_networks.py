@@ -1,5 +1,6 @@
 """Architecture of SPEC.md: parameter counts (computed by hand) and shapes."""
 
+import pytest
 import torch
 
 from curinav_ros.learning.networks import ICM, ActorCritic, IcmSpec, NetworkSpec
@@ -53,3 +54,39 @@ def test_icm_outputs():
     inv, fwd = icm(torch.rand(4, 72), torch.rand(4, 72), torch.tensor([0, 1, 2, 0]))
     assert inv.shape == (4, 3) and fwd.shape == (4,)
     assert (fwd >= 0).all()
+
+
+def test_a3c_init_gives_a_near_uniform_first_policy_for_every_seed():
+    from curinav_ros.learning.networks import initialize
+
+    obs = torch.rand(256, 75)
+    for seed in range(1, 6):
+        torch.manual_seed(seed)
+        model = initialize(ActorCritic(NetworkSpec()), "a3c")
+        logits, value, _ = model(obs, model.initial_state(256))
+        probs = torch.softmax(logits, -1)
+        assert (probs - 1 / 3).abs().max() < 0.02, seed
+        assert model.policy.weight.detach().norm(dim=1).tolist() == pytest.approx([0.01] * 3, rel=1e-4)
+        assert model.value.weight.norm(dim=1).item() == pytest.approx(1.0, rel=1e-4)
+        assert model.lstm.bias_ih.abs().sum() == 0 and model.policy.bias.abs().sum() == 0
+    torch.manual_seed(1)
+    default = ActorCritic(NetworkSpec()).state_dict()
+    torch.manual_seed(1)
+    unchanged = initialize(ActorCritic(NetworkSpec()), "torch").state_dict()
+    assert all(torch.equal(default[k], unchanged[k]) for k in default)
+
+
+def test_unknown_init_scheme_is_an_error_that_names_it():
+    from curinav_ros.learning.networks import initialize
+
+    with pytest.raises(ValueError, match="'xavier'.*torch, a3c"):
+        initialize(ActorCritic(NetworkSpec()), "xavier")
+
+
+def test_config_rejects_an_unknown_init_scheme_by_field_and_value():
+    from curinav_ros.core.config import ConfigError
+    from curinav_ros.learning.config import TrainConfig
+
+    message = r"t\.yaml: network\.init \(one of torch, a3c\) has an invalid value 'zero'"
+    with pytest.raises(ConfigError, match=message):
+        TrainConfig.from_dict({"network": {"init": "zero"}}).validate("t.yaml")

@@ -10,6 +10,7 @@ from typing import Any
 from curinav_ros.core.config import ConfigError, SimConfig, build_dataclass, read_yaml
 from curinav_ros.core.maps import MapError, resolve_map_path
 from curinav_ros.core.mapstream import MapEntry, parse_map_list
+from curinav_ros.learning.networks import INIT_SCHEMES
 
 
 @dataclass(frozen=True)
@@ -21,6 +22,10 @@ class A3CConfig:
     gamma: float = 0.99
     # GAE lambda of the advantages and value targets; 1.0 = the paper's n-step returns
     gae_lambda: float = 1.0
+    # Scale each update's advantages to zero mean and unit std over its T x B
+    # steps (the policy-gradient step then no longer grows with the reward scale
+    # or shrinks as the critic improves); False = the paper's raw advantages.
+    normalize_advantages: bool = False
     beta: float = 0.01  # entropy coefficient (0 for A3C- and ICM)
     value_coef: float = 0.5  # total = policy + value_coef * value
     grad_clip: float = 40.0  # max grad norm, actor-critic
@@ -56,6 +61,10 @@ class IcmConfig:
 class NetworkConfig:
     use_lstm: bool = True
     laser_gain: float = 1.0  # see networks.NetworkSpec.laser_gain
+    # Initial weights of the actor-critic: "torch" (PyTorch's layer defaults) or
+    # "a3c" (the compact PyTorch A3C's: near-zero policy head, so the first
+    # policy is uniform for every seed); networks.INIT_SCHEMES.
+    init: str = "torch"
 
 
 @dataclass(frozen=True)
@@ -134,6 +143,8 @@ class TrainConfig:
             (0 <= self.a3c.lr_drop_at_success <= 1, "a3c.lr_drop_at_success", self.a3c.lr_drop_at_success),
             (0 < self.a3c.lr_drop_factor <= 1, "a3c.lr_drop_factor", self.a3c.lr_drop_factor),
             (self.a3c.beta >= 0, "a3c.beta", self.a3c.beta),
+            (self.network.init in INIT_SCHEMES, f"network.init (one of {', '.join(INIT_SCHEMES)})",
+             self.network.init),
             (0 <= self.icm.lambda_f <= 1, "icm.lambda_f", self.icm.lambda_f),
             (self.run.workers >= 1, "run.workers", self.run.workers),
             (self.run.robots_per_worker >= 1, "run.robots_per_worker", self.run.robots_per_worker),

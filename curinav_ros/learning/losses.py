@@ -44,6 +44,9 @@ def n_step_returns(
     return returns
 
 
+ADVANTAGE_STD_EPS = 1e-8  # keeps the normalized advantages finite when all are equal
+
+
 @dataclass
 class A3CLoss:
     total: torch.Tensor
@@ -59,14 +62,18 @@ def a3c_loss(
     returns: torch.Tensor,
     beta: float,
     value_coef: float,
+    normalize_advantages: bool = False,
 ) -> A3CLoss:
     """policy = -sum(log pi(a|s) * A + beta * H), value = sum 0.5 (G - V)^2,
     total = policy + value_coef * value. Sums run over the rollout's steps; over
-    robots (the B axis) they are averaged, so B = 1 is exactly the paper's loss."""
+    robots (the B axis) they are averaged, so B = 1 is exactly the paper's loss.
+    ``normalize_advantages``: A scaled to zero mean, unit std over all T x B steps."""
     log_probs = F.log_softmax(logits, dim=-1)
     entropy = -(log_probs.exp() * log_probs).sum(-1)
     taken = log_probs.gather(-1, actions.unsqueeze(-1)).squeeze(-1)
     advantages = (returns - values).detach()
+    if normalize_advantages and advantages.numel() > 1:
+        advantages = (advantages - advantages.mean()) / (advantages.std() + ADVANTAGE_STD_EPS)
     robots = logits.shape[1]
     policy = -(taken * advantages + beta * entropy).sum() / robots
     value = (0.5 * (returns - values).pow(2)).sum() / robots

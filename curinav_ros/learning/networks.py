@@ -155,6 +155,43 @@ class ActorCritic(nn.Module):
         return logits, values, state
 
 
+# Weight initializations of the actor-critic (NetworkConfig.init):
+#   "torch": PyTorch's layer defaults;
+#   "a3c": the compact PyTorch A3C's scheme (ikostrikov/pytorch-a3c, which the
+#     authors' code forks): Xavier-uniform weights and zero biases, the policy
+#     head's weight columns rescaled to norm 0.01 (the first policy is uniform
+#     whatever the seed) and the value head's to norm 1, zero LSTM biases.
+INIT_SCHEMES = ("torch", "a3c")
+POLICY_HEAD_NORM = 0.01
+VALUE_HEAD_NORM = 1.0
+
+
+def _normalized_columns_(weight: torch.Tensor, norm: float) -> None:
+    """Gaussian rows (one per output), each rescaled to this L2 norm."""
+    with torch.no_grad():
+        weight.normal_(0.0, 1.0)
+        weight.mul_(norm / weight.pow(2).sum(1, keepdim=True).sqrt())
+
+
+def initialize(model: ActorCritic, scheme: str) -> ActorCritic:
+    """Re-initialize ``model``'s weights by ``scheme`` (see INIT_SCHEMES), in place."""
+    if scheme not in INIT_SCHEMES:
+        raise ValueError(f"network init {scheme!r} is not one of {', '.join(INIT_SCHEMES)}")
+    if scheme == "torch":
+        return model
+    for layer in (model.conv1, model.conv2, model.fc1, model.fc2):
+        nn.init.xavier_uniform_(layer.weight)
+        nn.init.zeros_(layer.bias)
+    _normalized_columns_(model.policy.weight, POLICY_HEAD_NORM)
+    _normalized_columns_(model.value.weight, VALUE_HEAD_NORM)
+    nn.init.zeros_(model.policy.bias)
+    nn.init.zeros_(model.value.bias)
+    if model.spec.use_lstm:
+        nn.init.zeros_(model.lstm.bias_ih)
+        nn.init.zeros_(model.lstm.bias_hh)
+    return model
+
+
 def _mlp(sizes: list[int], last_activation: bool) -> nn.Sequential:
     layers: list[nn.Module] = []
     for i in range(len(sizes) - 1):

@@ -31,7 +31,7 @@ from curinav_ros.learning.checkpoint import (
 )
 from curinav_ros.learning.config import TrainConfig
 from curinav_ros.learning.evaluation import VALIDATION_SEED, evaluate, generate_episodes
-from curinav_ros.learning.networks import ICM, ActorCritic, IcmSpec, NetworkSpec
+from curinav_ros.learning.networks import ICM, ActorCritic, IcmSpec, NetworkSpec, initialize
 from curinav_ros.learning.processes import (
     StopRequest,
     describe_exit,
@@ -85,6 +85,7 @@ def build_shared(config: TrainConfig) -> SharedTraining:
     beams = config.sim.laser.num_beams
     net = config.network
     actor_critic = ActorCritic(NetworkSpec(num_beams=beams, use_lstm=net.use_lstm, laser_gain=net.laser_gain))
+    initialize(actor_critic, net.init)
     actor_critic.share_memory()
     a3c = config.a3c
     optim_ac = SharedAdam(actor_critic.parameters(), lr=a3c.lr, betas=a3c.betas, eps=a3c.eps)

@@ -319,7 +319,9 @@ class Worker:
                 lam=a3c.gae_lambda,
                 values=values,
             )
-            loss = a3c_loss(logits, values, ro.actions, returns, a3c.beta, a3c.value_coef)
+            loss = a3c_loss(
+                logits, values, ro.actions, returns, a3c.beta, a3c.value_coef, a3c.normalize_advantages
+            )
             self._backward(loss.total, self.actor_critic, a3c.grad_clip)
         with self._phase("optimizer"):
             self._step(self.actor_critic, self.shared.actor_critic, self.shared.optim_ac)
