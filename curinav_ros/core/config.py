@@ -7,7 +7,7 @@ it from these dataclasses and never repeats it as a literal.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field, fields, is_dataclass
+from dataclasses import asdict, dataclass, field, fields, is_dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -109,6 +109,88 @@ class ObservationConfig:
     goal_distance_scale: float = 1.0  # m, the knee of the "log" encoding
 
 
+# How a simulated scanner reports a reading (scan_adapter.py reads them back):
+# "inf" (REP 117: nothing within range_max), "nan" (invalid) or "zero" (what some
+# drivers, e.g. the LDS-01's, publish for "no return").
+READING_CODES = ("inf", "nan", "zero")
+
+
+@dataclass(frozen=True)
+class ScannerConfig:
+    """The scanner whose LaserScan a randomized simulator makes (``core/sensor.py``); the
+    scan then goes through ``ScanAdapter`` to the model's beams, as in policy_node."""
+
+    # Readings per scan and the field they cover, centred on the heading; 0 = the
+    # model's own beams (laser.num_beams over laser.fov_deg). 360 deg = a full circle
+    # (num_readings beams at 360 / num_readings deg, the last one short of the first).
+    num_readings: int = 0
+    fov_deg: float = 0.0
+    range_min: float = 0.0  # m, the LaserScan's range_min
+    no_return: str = "inf"  # how a beam that hits nothing within the range is reported
+    dropout: str = "nan"  # how a dropped reading is reported
+    # The ScanAdapter settings policy_node is run with for this scanner.
+    below_min_is_obstacle: bool = True
+    max_hold_scans: int = 5
+
+
+@dataclass(frozen=True)
+class RandomizationConfig:
+    """Sensor and body randomization per episode (issue 7, item 4; SPEC_NOTES.md). Off by
+    default and for the paper's variants. Each (lo, hi) pair is drawn uniformly per
+    robot and episode from the robot's own noise generator (seeded with the robot's
+    episode seed, so a worker's runs are a function of its seed)."""
+
+    enabled: bool = False
+    scanner: ScannerConfig = field(default_factory=ScannerConfig)
+    laser_max_range: tuple[float, float] = (3.5, 12.0)  # m, the scanner's range_max
+    # Range noise of a hit at r m: Gaussian, std max(range_noise, range_noise_rel x r).
+    range_noise: tuple[float, float] = (0.0, 0.015)  # m
+    range_noise_rel: tuple[float, float] = (0.0, 0.02)
+    drop_rate: tuple[float, float] = (0.0, 0.05)  # fraction of readings dropped
+    angle_offset_deg: tuple[float, float] = (-2.0, 2.0)  # scanner yaw against the heading
+    robot_radius: tuple[float, float] = (0.09, 0.12)  # m, the disc that collides
+    # Executed step of a discrete action: nominal x (1 + std x N(0, 1)) per step,
+    # the std drawn per episode in these ranges.
+    forward_noise: tuple[float, float] = (0.0, 0.1)
+    turn_noise: tuple[float, float] = (0.0, 0.1)
+
+    def ranges(self) -> dict[str, tuple[float, float]]:
+        """The drawn (lo, hi) pairs by field name."""
+        return {
+            f.name: getattr(self, f.name)
+            for f in fields(self)
+            if isinstance(getattr(self, f.name), tuple)
+        }
+
+
+# Named sensors of `curinav evaluate --sensor` (SPEC_NOTES.md "Sensor presets").
+# lds01: the TurtleBot3's ROBOTIS LDS-01 (datasheet: 0.12-3.5 m, 1 deg over 360 deg,
+# precision +-10 mm below 0.5 m and +-3.5 % above, taken as one standard deviation),
+# published the REP 117 way (+inf beyond range, NaN for a lost reading); 1 % of the
+# readings lost. The body stays nominal: the preset changes only the sensor.
+# lds01_zero: the same scanner as its stock driver publishes it (0.0 for "no return"
+# and for a lost reading), adapted with below_min_is_obstacle false (0.0 = unknown).
+_LDS01 = RandomizationConfig(
+    enabled=True,
+    scanner=ScannerConfig(num_readings=360, fov_deg=360.0, range_min=0.12),
+    laser_max_range=(3.5, 3.5),
+    range_noise=(0.01, 0.01),
+    range_noise_rel=(0.035, 0.035),
+    drop_rate=(0.01, 0.01),
+    angle_offset_deg=(0.0, 0.0),
+    robot_radius=(0.0, 0.0),  # 0: the robot config's radius
+    forward_noise=(0.0, 0.0),
+    turn_noise=(0.0, 0.0),
+)
+SENSOR_PRESETS: dict[str, RandomizationConfig] = {
+    "lds01": _LDS01,
+    "lds01_zero": replace(
+        _LDS01,
+        scanner=replace(_LDS01.scanner, no_return="zero", dropout="zero", below_min_is_obstacle=False),
+    ),
+}
+
+
 @dataclass(frozen=True)
 class SimConfig:
     robot: RobotConfig = field(default_factory=RobotConfig)
@@ -116,6 +198,7 @@ class SimConfig:
     reward: RewardConfig = field(default_factory=RewardConfig)
     task: TaskConfig = field(default_factory=TaskConfig)
     observation: ObservationConfig = field(default_factory=ObservationConfig)
+    randomization: RandomizationConfig = field(default_factory=RandomizationConfig)
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -159,6 +242,47 @@ class SimConfig:
             raise ConfigError(
                 f"{where}: observation.goal_distance_scale must be > 0 m, got {o.goal_distance_scale!r}"
             )
+
+        self._validate_randomization(where)
+
+    def _validate_randomization(self, where: str) -> None:
+        rz, sc = self.randomization, self.randomization.scanner
+        name = f"{where}: randomization"
+        for field_name, (lo, hi) in rz.ranges().items():
+            if field_name != "angle_offset_deg" and not 0.0 <= lo <= hi:
+                raise ConfigError(f"{name}.{field_name}: need 0 <= lo <= hi, got [{lo!r}, {hi!r}]")
+        lo, hi = rz.angle_offset_deg
+        if not lo <= hi:
+            raise ConfigError(f"{name}.angle_offset_deg: need lo <= hi, got [{lo!r}, {hi!r}]")
+        if rz.laser_max_range[0] <= 0.0:
+            raise ConfigError(f"{name}.laser_max_range: must be > 0 m, got {list(rz.laser_max_range)}")
+        if rz.robot_radius[0] == 0.0 and rz.robot_radius[1] != 0.0:
+            raise ConfigError(
+                f"{name}.robot_radius: [0, 0] keeps the robot's radius; a range needs lo > 0, "
+                f"got {list(rz.robot_radius)}"
+            )
+        if rz.drop_rate[1] >= 1.0:
+            raise ConfigError(f"{name}.drop_rate: must stay below 1, got {list(rz.drop_rate)}")
+        if sc.num_readings < 0 or (sc.num_readings > 0) != (sc.fov_deg > 0.0) or sc.fov_deg > 360.0:
+            raise ConfigError(
+                f"{name}.scanner: num_readings {sc.num_readings!r} and fov_deg {sc.fov_deg!r} must both "
+                "be 0 (the model's beams) or both positive, fov_deg at most 360"
+            )
+        if sc.num_readings == 1:
+            raise ConfigError(f"{name}.scanner.num_readings: need at least 2 readings, got 1")
+        if not 0.0 <= sc.range_min < rz.laser_max_range[0]:
+            raise ConfigError(
+                f"{name}.scanner.range_min {sc.range_min!r} must be in [0, laser_max_range lo "
+                f"{rz.laser_max_range[0]!r})"
+            )
+        for field_name in ("no_return", "dropout"):
+            if getattr(sc, field_name) not in READING_CODES:
+                raise ConfigError(
+                    f"{name}.scanner.{field_name}: {getattr(sc, field_name)!r} is not one of "
+                    f"{', '.join(READING_CODES)}"
+                )
+        if sc.max_hold_scans < 0:
+            raise ConfigError(f"{name}.scanner.max_hold_scans: must be >= 0, got {sc.max_hold_scans!r}")
 
     @classmethod
     def from_yaml(cls, path: str | Path) -> SimConfig:

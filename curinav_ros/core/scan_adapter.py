@@ -81,6 +81,31 @@ class AdaptedScan:
     filled: np.ndarray  # bool: unknown, value filled from neighbouring beams
 
 
+@dataclass
+class AdaptedBatch:
+    """``adapt_batch``'s result: ``AdaptedScan``'s arrays with a leading robot axis."""
+
+    ranges: np.ndarray  # float64 (B, num_beams)
+    unknown: np.ndarray
+    held: np.ndarray
+    filled: np.ndarray
+    usable: np.ndarray  # bool (B,): the scan had a known reading in the model's field
+
+
+class ScanMemory:
+    """Per target beam of B scanners: the last known value (NaN: none) and the scans since."""
+
+    def __init__(self, rows: int, num_beams: int) -> None:
+        self.last = np.full((rows, num_beams), np.nan)
+        self.age = np.zeros((rows, num_beams), dtype=np.int64)
+
+    def reset(self, rows: np.ndarray | slice | None = None) -> None:
+        """Forget the held values of ``rows`` (all when None)."""
+        sel = slice(None) if rows is None else rows
+        self.last[sel] = np.nan
+        self.age[sel] = 0
+
+
 @dataclass(frozen=True)
 class _Plan:
     """Which source readings feed which target beam, for one scan geometry."""
@@ -103,8 +128,7 @@ class ScanAdapter:
         self.config = config or ScanAdapterConfig()
         self.target_angles = np.asarray(laser.beam_angles(), dtype=np.float64)
         self._plan: _Plan | None = None
-        self._last = np.full(laser.num_beams, np.nan)  # last known value per target beam
-        self._age = np.zeros(laser.num_beams, dtype=np.int64)  # scans since it was known
+        self.memory = ScanMemory(1, laser.num_beams)  # adapt()'s own, for one scanner
 
     # -- geometry -------------------------------------------------------------
     def plan_for(self, geometry: ScanGeometry) -> _Plan:
@@ -173,8 +197,7 @@ class ScanAdapter:
     # -- adaptation -----------------------------------------------------------
     def reset_memory(self) -> None:
         """Forget held values (e.g. after the robot was moved by hand)."""
-        self._last[:] = np.nan
-        self._age[:] = 0
+        self.memory.reset()
 
     def adapt(
         self,
@@ -186,18 +209,52 @@ class ScanAdapter:
         range_max: float,
     ) -> AdaptedScan:
         """The scan resampled to the model's beams (see the module docstring)."""
-        ranges = np.asarray(ranges, dtype=np.float64).reshape(-1)
-        plan = self.plan_for(
-            ScanGeometry(int(ranges.shape[0]), float(angle_min), float(angle_max), float(angle_increment))
+        ranges = np.asarray(ranges, dtype=np.float64).reshape(1, -1)
+        self.plan_for(  # a malformed geometry is reported before the range fields
+            ScanGeometry(int(ranges.shape[1]), float(angle_min), float(angle_max), float(angle_increment))
         )
         if not (math.isfinite(range_max) and range_max > 0.0):
             raise ScanError(f"range_max is {range_max}, not a positive distance")
         if not (math.isfinite(range_min) and 0.0 <= range_min <= range_max):
             raise ScanError(f"range_min is {range_min}, not in [0, range_max={range_max}]")
+        batch = self.adapt_batch(
+            ranges, angle_min, angle_max, angle_increment, range_min, range_max, self.memory
+        )
+        if not batch.usable[0]:
+            raise ScanError(
+                "no usable reading in the model's field of view "
+                f"({self.laser.fov_deg:g} deg): every beam there is NaN or outside the scan"
+            )
+        return AdaptedScan(batch.ranges[0], batch.unknown[0], batch.held[0], batch.filled[0])
+
+    def adapt_batch(
+        self,
+        ranges: np.ndarray,
+        angle_min: float,
+        angle_max: float,
+        angle_increment: float,
+        range_min: float,
+        range_max: float | np.ndarray,
+        memory: ScanMemory,
+    ) -> AdaptedBatch:
+        """B scans of one geometry at once (rows of ``ranges``), each with its own row of
+        ``memory`` and its own ``range_max`` (a number or B of them): the code path of
+        ``adapt`` (which is this with B = 1), used by the randomized simulator
+        (``core/sensor.py``) so that training sees what policy_node makes of a scan.
+
+        A row without a usable reading (``usable`` False) leaves its memory untouched
+        and holds what its memory still holds, the model's max range elsewhere
+        (``adapt`` raises ``ScanError`` for it instead)."""
+        ranges = np.asarray(ranges, dtype=np.float64)
+        rows = ranges.shape[0]
+        plan = self.plan_for(
+            ScanGeometry(int(ranges.shape[1]), float(angle_min), float(angle_max), float(angle_increment))
+        )
         max_range = self.laser.max_range
         values = ranges.copy()
         known = ~np.isnan(values)
-        far = known & (values > range_max)  # includes +inf
+        limit = range_max if np.ndim(range_max) == 0 else np.asarray(range_max, dtype=np.float64)[:, None]
+        far = known & (values > limit)  # includes +inf
         near = known & (values < range_min)  # includes -inf
         values[far] = max_range
         if self.config.below_min_is_obstacle:
@@ -210,29 +267,38 @@ class ScanAdapter:
         # Min-pooling; unknown readings are +inf here (every real +inf already became max_range),
         # so a window whose readings are all unknown stays +inf = unknown.
         values[~known] = np.inf
-        out = np.full(n_target, np.inf)
+        out = np.full((rows, n_target), np.inf)
         if plan.src_index.size:
-            out[plan.window_targets] = np.minimum.reduceat(values[plan.src_index], plan.window_starts)
+            out[:, plan.window_targets] = np.minimum.reduceat(
+                values[:, plan.src_index], plan.window_starts, axis=1
+            )
         fb = plan.fallback
         use_fb = (fb >= 0) & np.isinf(out)
         if use_fb.any():
-            k = fb[use_fb]
-            out[use_fb] = np.where(known[k], values[k], np.inf)
+            r, t = np.nonzero(use_fb)
+            k = fb[t]
+            out[r, t] = np.where(known[r, k], values[r, k], np.inf)
         unknown = np.isinf(out)  # no known reading reached this beam
-        if unknown.all():
-            raise ScanError(
-                "no usable reading in the model's field of view "
-                f"({self.laser.fov_deg:g} deg): every beam there is NaN or outside the scan"
-            )
+        usable = ~unknown.all(axis=1)
 
-        # Memory of known values for holding.
-        self._age += 1
-        self._last[~unknown] = out[~unknown]
-        self._age[~unknown] = 0
-        held = unknown & ~np.isnan(self._last) & (self._age <= self.config.max_hold_scans)
-        out[held] = self._last[held]
-        filled = unknown & ~held
-        if filled.any():
-            good = np.flatnonzero(~unknown)
-            out[filled] = np.interp(np.flatnonzero(filled), good, out[good])
-        return AdaptedScan(out, unknown, held, filled)
+        # Memory of known values for holding (usable rows only).
+        last, age = memory.last, memory.age
+        if usable.all():
+            age += 1
+        else:
+            age[usable] += 1
+        fresh = ~unknown & usable[:, None]
+        last[fresh] = out[fresh]
+        age[fresh] = 0
+        holdable = ~np.isnan(last) & (age <= self.config.max_hold_scans)
+        held = unknown & holdable & usable[:, None]
+        out[held] = last[held]
+        filled = unknown & ~held & usable[:, None]
+        for b in np.flatnonzero(filled.any(axis=1)).tolist():
+            good = np.flatnonzero(~unknown[b])
+            out[b, filled[b]] = np.interp(np.flatnonzero(filled[b]), good, out[b, good])
+        for b in np.flatnonzero(~usable).tolist():  # hold what the memory still may, else max range
+            keep = ~np.isnan(last[b]) & (age[b] + 1 <= self.config.max_hold_scans)
+            out[b] = np.where(keep, last[b], max_range)
+            held[b] = keep
+        return AdaptedBatch(out, unknown, held, filled, usable)

@@ -13,13 +13,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from curinav_ros.core.config import SimConfig
+from curinav_ros.core.config import RobotConfig, SimConfig
 from curinav_ros.core.maps import OccupancyMap, load_map
 from curinav_ros.core.observation import make_observation, observation_size
+from curinav_ros.core.sensor import RandomizedRobots
 from curinav_ros.core.task import Episode, EpisodeSampler, compute_reward
 from curinav_ros.core.world import NUM_ACTIONS, World
 
@@ -51,10 +52,19 @@ def prepare_map(map_: str | OccupancyMap | PreparedMap, config: SimConfig | None
         return map_
     config = config or SimConfig()
     grid = map_ if isinstance(map_, OccupancyMap) else load_map(map_)
-    sampler = EpisodeSampler(grid, config.robot, config.task)
+    sampler = EpisodeSampler(grid, sampling_robot(config), config.task)
     if config.task.goal_distance_max > 0.0:  # the range draw's distance fields, ahead
         sampler.prepare_goal_fields()
     return PreparedMap(grid, World(grid, config.robot, config.laser), sampler)
+
+
+def sampling_robot(config: SimConfig) -> RobotConfig:
+    """The robot episodes are drawn for: the configured one, or with randomized radii the
+    largest radius drawn, so no robot starts touching a wall."""
+    rz = config.randomization
+    if rz.enabled and rz.robot_radius[1] > config.robot.radius:
+        return replace(config.robot, radius=rz.robot_radius[1])
+    return config.robot
 
 
 class NavSim:
@@ -88,6 +98,8 @@ class NavSim:
         self.ranges = np.zeros((b, self.config.laser.num_beams))
         self.obs = np.zeros((b, self.obs_size), dtype=np.float32)
         self._rngs: list[np.random.Generator] = [np.random.default_rng() for _ in range(b)]
+        # Sensor and body randomization (core/sensor.py); None: the paper's exact robot.
+        self.randomized = RandomizedRobots(self.config, b) if self.config.randomization.enabled else None
 
     @property
     def map(self) -> OccupancyMap:
@@ -105,10 +117,19 @@ class NavSim:
             seeds = [int(seed) + i for i in range(b)] if np.isscalar(seed) else [int(s) for s in seed]
             if len(seeds) != b:
                 raise ValueError(f"reset got {len(seeds)} seeds for {b} robots")
-            self._rngs = [np.random.default_rng(s) for s in seeds]
+            self.seed_robots(seeds)
         for i in range(b):
             self._start(i, self.sampler.sample(self._rngs[i]))
         return self._observe(np.arange(b))
+
+    def seed_robots(self, seeds: Sequence[int]) -> None:
+        """Seed robot i's generators with ``seeds[i]`` without starting episodes (e.g. before
+        ``set_episode`` of a fixed set, whose randomized sensors then draw reproducibly)."""
+        if len(seeds) != self.num_robots:
+            raise ValueError(f"got {len(seeds)} seeds for {self.num_robots} robots")
+        self._rngs = [np.random.default_rng(int(s)) for s in seeds]
+        if self.randomized is not None:
+            self.randomized.seed([int(s) for s in seeds])
 
     def reset_done(self) -> np.ndarray:
         """Start new episodes for the robots whose episode ended; returns all observations."""
@@ -161,6 +182,8 @@ class NavSim:
         self.pose[i] = (ep.x, ep.y, ep.heading)
         self.goal[i] = (ep.goal_x, ep.goal_y)
         self.steps[i] = 0
+        if self.randomized is not None:
+            self.randomized.start(i)
         self.cap[i] = self.episode_cap(ep)
         if self.config.task.step_cap_per_geodesic > 0.0:
             self.geodesic[i] = self.episode_geodesic(ep)
@@ -174,7 +197,11 @@ class NavSim:
             pose, goal = self.pose, self.goal
         else:
             pose, goal = self.pose[robots], self.goal[robots]
-        ranges = self.world.scan(pose[:, 0], pose[:, 1], pose[:, 2])
+        if self.randomized is not None:  # a LaserScan through the scan adapter, as on a robot
+            listed = np.arange(self.num_robots) if robots is None else robots
+            ranges = self.randomized.scan(self.world, pose, listed)
+        else:
+            ranges = self.world.scan(pose[:, 0], pose[:, 1], pose[:, 2])
         obs = make_observation(
             ranges, pose, goal, self.config.laser.max_range, encoding=self.config.observation
         )
@@ -197,6 +224,9 @@ class NavSim:
         count = self.num_robots if robots is None else len(robots)
         actions = self._check_actions(actions, count)
         forward, turn = self.world.action_motion(actions)
+        if self.randomized is not None:  # a real base never moves exactly one step
+            listed = np.arange(self.num_robots) if robots is None else np.asarray(robots, dtype=np.int64)
+            forward, turn = self.randomized.motion(forward, turn, listed)
         return self.step_motion(forward, turn, robots)
 
     def step_motion(
@@ -213,7 +243,8 @@ class NavSim:
             raise RuntimeError(f"robots {ended} have no running episode; call reset() or reset_done()")
         pose = self.pose[idx]
         goal = self.goal[idx]
-        moved = self.world.move(pose[:, 0], pose[:, 1], pose[:, 2], forward, turn)
+        radius = None if self.randomized is None else self.randomized.radius[idx]
+        moved = self.world.move(pose[:, 0], pose[:, 1], pose[:, 2], forward, turn, radius)
         new_xy = np.stack([moved.x, moved.y], axis=1)
         r = compute_reward(
             self.config.reward,

@@ -94,11 +94,12 @@ class World:
         hit = self.space.point_query_nearest((x, y), self.robot.radius, self._filter)
         return hit is not None
 
-    def sweep(self, x0: float, y0: float, x1: float, y1: float) -> float:
-        """Fraction in [0, 1] of the move (x0,y0)->(x1,y1) the disc can make before
-        touching a wall (1.0 = free). A swept-disc query, so a move can never
-        tunnel through a thin wall."""
-        hit = self.space.segment_query_first((x0, y0), (x1, y1), self.robot.radius, self._filter)
+    def sweep(self, x0: float, y0: float, x1: float, y1: float, radius: float | None = None) -> float:
+        """Fraction in [0, 1] of the move (x0,y0)->(x1,y1) the disc (of ``radius``, default
+        the robot's) can make before touching a wall (1.0 = free). A swept-disc query, so
+        a move can never tunnel through a thin wall."""
+        r = self.robot.radius if radius is None else radius
+        hit = self.space.segment_query_first((x0, y0), (x1, y1), r, self._filter)
         return 1.0 if hit is None else float(hit.alpha)
 
     # -- motion --------------------------------------------------------------
@@ -109,16 +110,18 @@ class World:
         heading: np.ndarray,
         forward: np.ndarray,
         turn: np.ndarray,
+        radius: np.ndarray | None = None,
     ) -> MoveResult:
         """Move B robots: first turn by ``turn`` rad, then drive ``forward`` m along
         the new heading. A robot whose drive touches a wall stops at the contact
-        point and is reported as collided."""
+        point and is reported as collided. ``radius``: each robot's disc (default:
+        the robot config's, for all)."""
         heading = wrap_angle(heading + turn)
         nx = x + forward * np.cos(heading)
         ny = y + forward * np.sin(heading)
         collided = np.zeros(x.shape[0], dtype=bool)
         for i in np.flatnonzero(forward != 0.0).tolist():
-            alpha = self.sweep(x[i], y[i], nx[i], ny[i])
+            alpha = self.sweep(x[i], y[i], nx[i], ny[i], None if radius is None else float(radius[i]))
             if alpha < 1.0:
                 collided[i] = True
                 nx[i] = x[i] + alpha * (nx[i] - x[i])
