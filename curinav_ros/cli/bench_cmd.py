@@ -119,6 +119,22 @@ def _add_train(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--updates", type=int, default=200, help="--breakdown: updates timed per setting (default 200)"
     )
+    parser.add_argument(
+        "--backend",
+        choices=("local", "distributed"),
+        default="local",
+        help="distributed: each setting on the local backend and as a one-machine torchrun job "
+        "(rank 0 the parameter server), then the server's capacity with synthetic workers",
+    )
+    parser.add_argument(
+        "--synthetic",
+        type=int,
+        nargs="+",
+        default=[1, 2, 4],
+        metavar="N",
+        help="--backend distributed: synthetic workers feeding the server, per capacity measurement "
+        "(default 1 2 4)",
+    )
     parser.set_defaults(func=_run_train)
 
 
@@ -144,6 +160,8 @@ def _run_train(args: argparse.Namespace) -> int:
     path = resolve_train_config(args.config)
     if args.breakdown:
         return _run_breakdown(path, sorted({b for _, b in settings}), args)
+    if args.backend == "distributed":
+        return _run_train_distributed(path, settings, args)
     print(
         f"curinav bench train: {path.name}, {args.seconds:g} s per setting after a "
         f"{args.warmup:g} s warm-up, worker processes only (no evaluator); {load_note()}",
@@ -153,6 +171,38 @@ def _run_train(args: argparse.Namespace) -> int:
     for w, b in settings:
         (r,) = bench_train(path, [(w, b)], seconds=args.seconds, warmup_s=args.warmup, map_name=args.map)
         print(f"  {w:>7}  {b:>4}  {r.env_steps_per_s:>12,.0f}  {r.updates_per_s:>10,.2f}", flush=True)
+    print("  (env steps = robot-steps: K x B per update, as in progress.csv)")
+    return 0
+
+
+def _run_train_distributed(path: Path, settings: list[tuple[int, int]], args: argparse.Namespace) -> int:
+    from curinav_ros.bench.distributed_bench import bench_distributed_setting, bench_server_capacity
+    from curinav_ros.bench.train_bench import bench_train, load_note
+
+    if any(n < 1 for n in args.synthetic):
+        raise ValueError(f"--synthetic: worker counts must be >= 1, got {args.synthetic}")
+    print(
+        f"curinav bench train --backend distributed: {path.name}, {args.seconds:g} s per setting after a "
+        f"{args.warmup:g} s warm-up, workers only (no evaluator); the distributed job is one torchrun "
+        f"on loopback, W workers + the server (rank 0); {load_note()}",
+        flush=True,
+    )
+    print(
+        f"  {'workers':>7}  {'B':>4}  {'local st/s':>11}  {'distributed st/s':>16}  {'ratio':>6}", flush=True
+    )
+    for w, b in settings:
+        (local,) = bench_train(path, [(w, b)], seconds=args.seconds, warmup_s=args.warmup, map_name=args.map)
+        dist = bench_distributed_setting(
+            path, w, b, seconds=args.seconds, warmup_s=args.warmup, map_name=args.map
+        )
+        ratio = dist.env_steps_per_s / local.env_steps_per_s
+        rates = f"{local.env_steps_per_s:>11,.0f}  {dist.env_steps_per_s:>16,.0f}"
+        print(f"  {w:>7}  {b:>4}  {rates}  {ratio:>6.2f}", flush=True)
+    print("  server capacity (synthetic workers: ready-made gradients, no simulator):", flush=True)
+    print(f"  {'synthetic workers':>17}  {'applications/s':>14}", flush=True)
+    for n in args.synthetic:
+        cap = bench_server_capacity(path, n, seconds=args.seconds, warmup_s=args.warmup)
+        print(f"  {n:>17}  {cap.updates_per_s:>14,.1f}", flush=True)
     print("  (env steps = robot-steps: K x B per update, as in progress.csv)")
     return 0
 

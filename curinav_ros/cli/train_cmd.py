@@ -39,6 +39,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its checkpoint")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.add_argument(
+        "--backend",
+        choices=("local", "distributed"),
+        default="local",
+        help="local: worker processes on this machine (default); distributed: every process that "
+        "torchrun starts, on one or several machines (rank 0 the parameter server, evaluator and "
+        "checkpoints, the other ranks rollout workers; README: Training on several machines)",
+    )
+    p.add_argument(
         "--tensorboard",
         action="store_true",
         default=None,
@@ -52,6 +60,12 @@ def run(args: argparse.Namespace) -> int:
     from curinav_ros.learning.config import TrainConfig
     from curinav_ros.learning.trainer import TrainingError, train
 
+    distributed = args.backend == "distributed"
+    if distributed and args.workers is not None:
+        raise ConfigError(
+            "--backend distributed: the workers are torchrun's ranks 1 .. WORLD_SIZE-1 "
+            "(--nproc-per-node on each machine); drop --workers"
+        )
     config = TrainConfig.from_yaml(resolve_train_config(args.config))
     out = Path(args.out or f"runs/{config.variant}")
     if args.resume:
@@ -79,6 +93,12 @@ def run(args: argparse.Namespace) -> int:
         # Fail here, with the map's own error, rather than in every worker.
         load_map(config.run.map)
     try:
+        if distributed:
+            from curinav_ros.learning.distributed import train_distributed
+
+            return train_distributed(
+                config, out, resume=args.resume, total_env_steps=args.steps, progress=not args.quiet
+            )
         return train(config, out, resume=args.resume, total_env_steps=args.steps, progress=not args.quiet)
     except TrainingError as exc:
         raise ConfigError(str(exc)) from None

@@ -80,6 +80,11 @@ class TrainingError(RuntimeError):
     """The run cannot continue (a worker died, bad resume state ...)."""
 
 
+def worker_seed(config: TrainConfig, start_index: int, rank: int) -> int:
+    """The seed of worker ``rank`` in start ``start_index`` (0 = the first) of a run."""
+    return (config.run.seed * 1_000_003 + start_index * 10_007 + rank) % (2**31)
+
+
 def build_shared(config: TrainConfig) -> SharedTraining:
     torch.manual_seed(config.run.seed)  # reproducible initial weights
     beams = config.sim.laser.num_beams
@@ -162,11 +167,14 @@ class Trainer:
         resume: bool = False,
         total_env_steps: int | None = None,
         on_best: Callable[[Path, dict[str, float]], bool] | None = None,
+        workers: int | None = None,
     ) -> None:
         """A new run of ``config``, or with ``resume`` the run saved in ``out_dir``
         (its own config; ``total_env_steps`` may extend its budget). ``on_best``
         is called with the path of every new best.pt and its progress row;
-        returning True ends the run (`curinav bench solve` tests each one)."""
+        returning True ends the run (`curinav bench solve` tests each one).
+        ``workers`` overrides run.workers, also of a resumed run (the distributed
+        backend: its workers are torchrun's ranks, however many there are now)."""
         self.out = Path(out_dir)
         self.on_best = on_best
         self.tensorboard = None  # a SummaryWriter while a run with run.tensorboard goes
@@ -191,6 +199,8 @@ class Trainer:
             self.best_success = float(saved["counters"].get("best_success", -1.0))
         if total_env_steps is not None:
             config = replace(config, run=replace(config.run, total_env_steps=int(total_env_steps)))
+        if workers is not None:
+            config = replace(config, run=replace(config.run, workers=int(workers)))
         self.config = config
         self.shared = build_shared(config)
         if saved is not None:
@@ -244,6 +254,24 @@ class Trainer:
             self.counters[key] = int(totals[key])
 
     # -- the run -----------------------------------------------------------------
+    def _worker_processes(self, ctx: mp.context.BaseContext, start_index: int) -> list[mp.Process]:
+        """The worker processes of this start (not started yet). The distributed
+        backend has none here: its workers are other torchrun ranks."""
+        cfg = self.config
+        return [
+            ctx.Process(
+                target=worker_process,
+                args=(rank, cfg, self.shared, worker_seed(cfg, start_index, rank)),
+                daemon=True,
+            )
+            for rank in range(cfg.run.workers)
+        ]
+
+    def _workers_stopped(self) -> None:
+        """Called once the stop flag is set and the local children are gone,
+        before the final checkpoint (the distributed backend waits here for the
+        last counts of its remote workers)."""
+
     def run(self, progress: bool = True) -> int:
         """Train until the budget, a stop signal or a dead child; always end with a
         saved checkpoint. Returns 0, 1 (a child died) or 128 + the signal number."""
@@ -258,10 +286,7 @@ class Trainer:
         results, results_writer = ctx.Pipe(duplex=False)
         start_index = int(self.counters["starts"])
         self.counters["starts"] = start_index + 1
-        procs = []
-        for rank in range(cfg.run.workers):
-            seed = (cfg.run.seed * 1_000_003 + start_index * 10_007 + rank) % (2**31)
-            procs.append(ctx.Process(target=worker_process, args=(rank, cfg, sh, seed), daemon=True))
+        procs = self._worker_processes(ctx, start_index)
         evaluator = ctx.Process(
             target=evaluator_process, args=(cfg, sh, results_writer, cfg.run.eval_interval_s), daemon=True
         )
@@ -281,6 +306,7 @@ class Trainer:
                 # second signal cannot cut the save short); every wait is bounded.
                 sh.request_stop()
                 stop_children(children)
+                self._workers_stopped()
                 results.close()
                 self._update_counters(wall0, t0)
                 path = self._save()

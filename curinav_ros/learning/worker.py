@@ -14,6 +14,7 @@ import traceback
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 import torch
@@ -107,6 +108,51 @@ class SharedTraining:
         """For a child: the coordinator asked to stop, or it is gone (SIGKILL)."""
         return self.stop_requested() or os.getppid() != self.coordinator_pid
 
+    # Where a worker's gradients go and where its weights come from (ParameterStore):
+    # here the shared-memory models; learning/distributed.py has the RPC one.
+    def set_learning_rates(self, config: TrainConfig) -> None:
+        """The rates of this process's optimizer copies (their statistics are
+        shared): from the schedule over the global env steps and the drop."""
+        a3c = config.a3c
+        factor = float(self.lr_scale[0])
+        if a3c.lr_anneal_env_steps > 0:
+            factor *= a3c.lr_factor(self.total("env_steps"))
+        if factor != 1.0:
+            _set_lr(self.optim_ac, a3c.lr * factor)
+            if self.optim_icm is not None:
+                _set_lr(self.optim_icm, config.icm.lr * factor)
+
+    def apply_gradients(self, part: str, grads: list[torch.Tensor | None]) -> None:
+        """One optimizer step of the shared ``part`` ("actor_critic" or "icm")
+        with ``grads``, one per parameter."""
+        if part == "actor_critic":
+            model, optimizer = self.actor_critic, self.optim_ac
+        else:
+            model, optimizer = self.icm, self.optim_icm
+        for param, grad in zip(model.parameters(), grads, strict=True):
+            param.grad = grad
+        optimizer.step()
+
+    def pull(self, actor_critic: ActorCritic, icm: ICM | None) -> None:
+        """Copy the shared weights into a worker's local models."""
+        actor_critic.load_state_dict(self.actor_critic.state_dict())
+        if icm is not None:
+            icm.load_state_dict(self.icm.state_dict())
+
+
+class ParameterStore(Protocol):
+    """What a Worker trains against: ``SharedTraining`` (one machine, shared
+    memory) or ``distributed.RemoteStore`` (a parameter server over RPC)."""
+
+    actor_critic: ActorCritic  # its weights are the ones a worker pulls
+    icm: ICM | None
+    counts: torch.Tensor  # (rows, len(COUNTS)): a worker adds to its own row
+
+    def should_stop(self) -> bool: ...
+    def set_learning_rates(self, config: TrainConfig) -> None: ...
+    def apply_gradients(self, part: str, grads: list[torch.Tensor | None]) -> None: ...
+    def pull(self, actor_critic: ActorCritic, icm: ICM | None) -> None: ...
+
 
 @dataclass
 class Rollout:
@@ -136,7 +182,7 @@ def _set_lr(optimizer: torch.optim.Optimizer, lr: float) -> None:
 
 
 class Worker:
-    def __init__(self, rank: int, config: TrainConfig, shared: SharedTraining, seed: int) -> None:
+    def __init__(self, rank: int, config: TrainConfig, shared: ParameterStore, seed: int) -> None:
         self.rank = rank
         self.config = config
         self.shared = shared
@@ -286,15 +332,7 @@ class Worker:
     def update(self, ro: Rollout) -> None:
         a3c, icm_cfg = self.config.a3c, self.config.icm
         t, b = ro.actions.shape
-        # The learning rates live in this process's optimizer copies (their
-        # statistics are shared): set them from the schedule and the drop.
-        factor = float(self.shared.lr_scale[0])
-        if a3c.lr_anneal_env_steps > 0:
-            factor *= a3c.lr_factor(self.shared.total("env_steps"))
-        if factor != 1.0:
-            _set_lr(self.shared.optim_ac, a3c.lr * factor)
-            if self.shared.optim_icm is not None:
-                _set_lr(self.shared.optim_icm, icm_cfg.lr * factor)
+        self.shared.set_learning_rates(self.config)
         rewards = ro.rewards
         if self.icm is not None:
             with self._phase("icm"):
@@ -306,7 +344,7 @@ class Worker:
                 r_i = intrinsic_reward(fwd_err, icm_cfg.intrinsic_clip, icm_cfg.lambda_i).reshape(t, b)
                 rewards = rewards + r_i
                 loss_icm = icm_loss(inv_logits, fwd_err, ro.actions.reshape(-1), icm_cfg.lambda_f)
-                self._apply(loss_icm.total, self.icm, self.shared.icm, self.shared.optim_icm, clip=None)
+                self._apply(loss_icm.total, self.icm, "icm", clip=None)
         with self._phase("backward"):
             logits, values, _ = self.actor_critic.unroll(ro.obs, ro.state, ro.starts)
             returns = n_step_returns(
@@ -324,7 +362,7 @@ class Worker:
             )
             self._backward(loss.total, self.actor_critic, a3c.grad_clip)
         with self._phase("optimizer"):
-            self._step(self.actor_critic, self.shared.actor_critic, self.shared.optim_ac)
+            self._step(self.actor_critic, "actor_critic")
         row = self.counts
         row[_C["env_steps"]] += t * b
         row[_C["updates"]] += 1
@@ -340,18 +378,10 @@ class Worker:
             row[_C["icm_inverse_loss_sum"]] += float(loss_icm.inverse.detach())
             row[_C["icm_forward_loss_sum"]] += float(loss_icm.forward.detach())
 
-    @classmethod
-    def _apply(
-        cls,
-        loss: torch.Tensor,
-        local: torch.nn.Module,
-        shared: torch.nn.Module,
-        optimizer: torch.optim.Optimizer,
-        clip: float | None,
-    ) -> None:
+    def _apply(self, loss: torch.Tensor, local: torch.nn.Module, part: str, clip: float | None) -> None:
         """Backprop on the local copy, hand its gradients to the shared model, step."""
-        cls._backward(loss, local, clip)
-        cls._step(local, shared, optimizer)
+        self._backward(loss, local, clip)
+        self._step(local, part)
 
     @staticmethod
     def _backward(loss: torch.Tensor, local: torch.nn.Module, clip: float | None) -> None:
@@ -360,16 +390,11 @@ class Worker:
         if clip is not None:
             torch.nn.utils.clip_grad_norm_(local.parameters(), clip)
 
-    @staticmethod
-    def _step(local: torch.nn.Module, shared: torch.nn.Module, optimizer: torch.optim.Optimizer) -> None:
-        for lp, sp in zip(local.parameters(), shared.parameters(), strict=True):
-            sp.grad = lp.grad
-        optimizer.step()
+    def _step(self, local: torch.nn.Module, part: str) -> None:
+        self.shared.apply_gradients(part, [p.grad for p in local.parameters()])
 
     def sync(self) -> None:
-        self.actor_critic.load_state_dict(self.shared.actor_critic.state_dict())
-        if self.icm is not None:
-            self.icm.load_state_dict(self.shared.icm.state_dict())
+        self.shared.pull(self.actor_critic, self.icm)
 
     def run(self) -> None:
         # Stop with the coordinator: also when it was killed and never set `stop`.

@@ -1,0 +1,379 @@
+"""`curinav train --backend distributed` as real torchrun jobs on this machine:
+two torchrun "nodes" (--nnodes 2, one c10d rendezvous on 127.0.0.1), resume
+across backends, a worker killed and the job finishing after torchrun's
+restart, SIGTERM, a dead server, and no socket off loopback. Small budgets on
+a small open map; no timing assertions beyond generous bounds on "it ended"."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from conftest import box, write_map
+
+from curinav_ros.learning.checkpoint import build_models, load_checkpoint
+from curinav_ros.learning.config import TrainConfig
+from curinav_ros.learning.evaluation import evaluate, generate_episodes
+from curinav_ros.learning.trainer import PROGRESS_FIELDS, Trainer, build_shared
+
+TORCHRUN = str(Path(sys.executable).parent / "torchrun")
+ENDED_WITHIN_S = 60.0
+# Loopback only (SPEC: networking); the rendezvous ports of this file's jobs.
+ENV = {"TP_SOCKET_IFNAME": "lo", "GLOO_SOCKET_IFNAME": "lo", "OMP_NUM_THREADS": "1"}
+
+
+@pytest.fixture(scope="module")
+def box_map(tmp_path_factory) -> Path:
+    return write_map(
+        tmp_path_factory.mktemp("box"), box(2.4, 2.4, wall_m=0.04, resolution=0.02), 0.02, name="box"
+    )
+
+
+def write_config(
+    path: Path,
+    box_map: Path,
+    steps: int,
+    robots: int = 4,
+    checkpoint_s: float = 3600.0,
+    stop_at: float = 1.01,
+    eval_episodes: int = 5,
+) -> Path:
+    # the learning settings of test_training.small_config
+    path.write_text(
+        "variant: distributed_test\n"
+        "a3c: {lr: 1.0e-3, rollout_steps: 20}\n"
+        "icm: {lr: 1.0e-3, intrinsic_clip: 0.02}\n"
+        f"run: {{map: '{box_map}', robots_per_worker: {robots}, total_env_steps: {steps}, seed: 3,"
+        f" eval_interval_s: 2.0, eval_episodes: {eval_episodes}, checkpoint_interval_s: {checkpoint_s},"
+        f" stop_at_success: {stop_at}}}\n"
+    )
+    return path
+
+
+class Node:
+    """One torchrun agent (a "machine"), in a session of its own."""
+
+    def __init__(
+        self,
+        out: Path,
+        port: int,
+        nnodes: int,
+        nproc: int,
+        node_rank: int,
+        train_args: list[str],
+        max_restarts: int = 0,
+    ) -> None:
+        # c10d orders the nodes by --local-addr: the first node holds rank 0, the server.
+        cmd = [
+            TORCHRUN, "--nnodes", str(nnodes), "--nproc-per-node", str(nproc), "--node-rank", str(node_rank),
+            "--rdzv-backend", "c10d", "--rdzv-endpoint", f"127.0.0.1:{port}", "--rdzv-id", f"test{port}",
+            "--rdzv-conf", f"is_host={int(node_rank == 0)}", "--local-addr", f"127.0.0.{node_rank + 1}",
+            "--max-restarts", str(max_restarts), "--monitor-interval", "0.5",
+            "-m", "curinav_ros.cli.main", "train", "--backend", "distributed", "--out", str(out), "--quiet",
+            *train_args,
+        ]  # fmt: skip
+        self.proc = subprocess.Popen(
+            cmd,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+            start_new_session=True,
+            env={**os.environ, **ENV},
+        )
+
+    def ranks(self) -> dict[int, int]:
+        """Global rank -> pid of this agent's live worker processes."""
+        found = {}
+        for pid in descendants(self.proc.pid):
+            try:
+                environ = Path(f"/proc/{pid}/environ").read_bytes().split(b"\0")
+            except OSError:
+                continue
+            env = dict(e.split(b"=", 1) for e in environ if b"=" in e)
+            try:
+                cmdline = Path(f"/proc/{pid}/cmdline").read_bytes()
+            except OSError:
+                continue
+            if b"RANK" in env and b"curinav_ros.cli.main" in cmdline:  # not the evaluator, not mp's tracker
+                found[int(env[b"RANK"])] = pid
+        return found
+
+    def finish(self, timeout: float = ENDED_WITHIN_S) -> tuple[int, str]:
+        try:
+            output, _ = self.proc.communicate(timeout=timeout)
+            return self.proc.returncode, output
+        finally:
+            self.kill()
+
+    def kill(self) -> None:
+        for pid in [self.proc.pid, *descendants(self.proc.pid)]:
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+        self.proc.wait()
+
+
+def descendants(root: int) -> list[int]:
+    children: dict[int, list[int]] = {}
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                stat = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if stat[0] != "Z":
+                children.setdefault(int(stat[1]), []).append(int(entry.name))
+    out, todo = [], [root]
+    while todo:
+        for child in children.get(todo.pop(), []):
+            out.append(child)
+            todo.append(child)
+    return out
+
+
+def rows(out: Path) -> list[dict[str, str]]:
+    path = out / "progress.csv"
+    if not path.is_file():
+        return []
+    with path.open(newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def wait_for(what: str, condition, nodes: list[Node], timeout: float = 180.0) -> None:
+    end = time.monotonic() + timeout
+    while not condition():
+        for node in nodes:
+            assert node.proc.poll() is None, node.finish()[1]
+        assert time.monotonic() < end, f"timed out waiting for {what}"
+        time.sleep(0.2)
+
+
+_SOCKET = re.compile(r"^(\S+)\s+(\S+)\s+\d+\s+\d+\s+(\S+)\s+(\S+)\s+users:\((.*)\)$")
+
+
+def _loopback_or_wildcard(endpoint: str, listening: bool) -> bool:
+    host = endpoint.rsplit(":", 1)[0].strip("[]").split("%")[0]
+    if host.startswith("::ffff:"):
+        host = host[len("::ffff:") :]
+    if listening and host in ("*", "0.0.0.0", "::"):
+        return True
+    return host == "::1" or host.startswith("127.")
+
+
+def off_loopback_sockets(pids: set[int], text: str | None = None) -> list[str]:
+    """Sockets of ``pids`` that listen on, or connect to, a non-loopback address
+    (``text``: the output of `ss -tuanpH`, by default run now)."""
+    if text is None:
+        text = subprocess.run(["ss", "-tuanpH"], capture_output=True, text=True, check=True).stdout
+    bad = []
+    for line in text.splitlines():
+        m = _SOCKET.match(line.strip())
+        if m is None or not {int(p) for p in re.findall(r"pid=(\d+)", m.group(5))} & pids:
+            continue
+        state, local, peer = m.group(2), m.group(3), m.group(4)
+        listening = state in ("LISTEN", "UNCONN")
+        if not _loopback_or_wildcard(local, listening) or not (
+            listening or _loopback_or_wildcard(peer, listening=False)
+        ):
+            bad.append(line)
+    return bad
+
+
+@pytest.fixture(scope="module")
+def two_node_run(box_map, tmp_path_factory):
+    """One job: node 0 runs the server (rank 0) and 2 workers, node 1 two more."""
+    tmp = tmp_path_factory.mktemp("dist")
+    out = tmp / "run"
+    # it stops once validation reaches 100 % (after 50,000-70,000 env steps), else at the budget
+    cfg = write_config(tmp / "cfg.yaml", box_map, steps=200_000, stop_at=1.0, eval_episodes=10)
+    args = ["--config", str(cfg)]
+    nodes = [Node(out, 29611, 2, 3, 0, args), Node(out, 29611, 2, 2, 1, args)]
+    sockets: list[str] = []
+    ranks: dict[int, int] = {}
+    try:
+        wait_for("the first evaluation", lambda: len(rows(out)) >= 1, nodes)
+        for _ in range(3):  # while training: every process's sockets
+            ranks = {**nodes[0].ranks(), **nodes[1].ranks()}
+            pids = {n.proc.pid for n in nodes} | {p for n in nodes for p in descendants(n.proc.pid)}
+            sockets += off_loopback_sockets(pids)
+            time.sleep(1.0)
+        results = [node.finish(timeout=240.0) for node in nodes]
+    finally:
+        for node in nodes:
+            node.kill()
+    return out, results, sockets, ranks
+
+
+def test_two_node_job_learns_on_loopback_only(two_node_run):
+    out, results, sockets, ranks = two_node_run
+    for code, output in results:
+        assert code == 0, output
+    assert sorted(ranks) == [0, 1, 2, 3, 4], ranks  # the server and 2 + 2 workers
+    assert sockets == [], sockets
+    data = load_checkpoint(out / "checkpoint.pt")
+    cfg = data["train_config_obj"]
+    assert cfg.run.workers == 4 and data["counters"]["env_steps"] > 0
+    # reward rising as in test_training's local run, for the model the run stopped at
+    episodes = generate_episodes(cfg.run.map, 40, seed=11, sim=cfg.sim)
+    before = evaluate(build_shared(cfg).actor_critic, cfg.run.map, episodes, cfg.sim).summary()
+    best = load_checkpoint(out / "best.pt")
+    after = evaluate(build_models(best)[0], cfg.run.map, episodes, cfg.sim).summary()
+    assert after["reward_mean"] > before["reward_mean"] + 1.0, (before, after)
+    progress = rows(out)
+    assert progress and list(progress[0]) == PROGRESS_FIELDS
+    assert all(math.isfinite(float(r["policy_entropy"])) for r in progress)  # counts reach rank 0
+    assert best["counters"]["best_success"] == max(float(r["success_ratio"]) for r in progress) == 1.0
+
+
+def test_workers_json_accounts_for_every_worker(two_node_run):
+    out, _, _, ranks = two_node_run
+    workers = json.loads((out / "workers.json").read_text())["workers"]
+    assert sorted(int(r) for r in workers) == [1, 2, 3, 4]
+    counters = load_checkpoint(out / "checkpoint.pt")["counters"]
+    assert sum(w["env_steps"] for w in workers.values()) == counters["env_steps"]
+    assert sum(w["rollouts"] for w in workers.values()) == counters["updates"]
+    for rank, w in workers.items():
+        assert w["pid"] == ranks[int(rank)] and w["host"] and w["restarts"] == 0
+        assert w["rollouts"] > 0
+
+
+def test_distributed_run_resumes_locally_and_locally_run_resumes_distributed(two_node_run, tmp_path):
+    """Both ways: the distributed checkpoint continues on the local backend, and
+    that run continues on the distributed one (weights, Adam statistics, counters)."""
+    src, _, _, _ = two_node_run
+    out = tmp_path / "run"
+    out.mkdir()
+    for name in ("checkpoint.pt", "progress.csv", "config.yaml"):
+        (out / name).write_bytes((src / name).read_bytes())
+    before = load_checkpoint(out / "checkpoint.pt")["counters"]
+    local = Trainer(TrainConfig(), out, resume=True, total_env_steps=before["env_steps"] + 2_000)
+    assert local.config.variant == "distributed_test" and local.config.run.workers == 4
+    assert local.shared.total("updates") == before["updates"]
+    assert local.run(progress=False) == 0
+    middle = load_checkpoint(out / "checkpoint.pt")
+    assert middle["counters"]["starts"] == before["starts"] + 1
+    node = Node(out, 29612, 1, 2, 0, ["--resume", "--steps", str(middle["counters"]["env_steps"] + 2_000)])
+    code, output = node.finish(timeout=180.0)
+    assert code == 0, output
+    after = load_checkpoint(out / "checkpoint.pt")
+    assert after["counters"]["starts"] == middle["counters"]["starts"] + 1
+    assert after["counters"]["env_steps"] >= middle["counters"]["env_steps"] + 2_000
+    assert after["train_config_obj"].run.workers == 1  # torchrun's one worker rank now
+    step = after["optim_actor_critic"]["state"][0]["step"]
+    assert step > middle["optim_actor_critic"]["state"][0]["step"]  # the same Adam, stepped on
+
+
+def test_killed_worker_restarts_the_job_which_finishes(box_map, tmp_path):
+    out = tmp_path / "run"
+    cfg = write_config(tmp_path / "cfg.yaml", box_map, steps=30_000, robots=2, checkpoint_s=2.0)
+    node = Node(out, 29613, 1, 3, 0, ["--config", str(cfg)], max_restarts=1)
+    try:
+        wait_for("the first evaluation", lambda: len(rows(out)) >= 1, [node])
+        victim = node.ranks()[2]
+        os.kill(victim, signal.SIGKILL)
+        code, output = node.finish(timeout=240.0)
+    finally:
+        node.kill()
+    assert code == 0, output
+    log = (out / "run.log").read_text()
+    assert "torchrun restarted the job" in log, log
+    assert "interrupted by SIGTERM" in log  # torchrun stopped the server, which saved
+    data = load_checkpoint(out / "checkpoint.pt")["counters"]
+    assert data["starts"] == 2 and data["env_steps"] >= 30_000
+    workers = json.loads((out / "workers.json").read_text())["workers"]
+    assert {r: w["restarts"] for r, w in workers.items()} == {"1": 1, "2": 1}
+    assert workers["2"]["pid"] != victim
+
+
+def test_sigterm_saves_and_a_dead_server_ends_the_other_machines_workers(box_map, tmp_path):
+    """SIGTERM to the server machine's torchrun: rank 0 saves and exits cleanly.
+    Then, in a second job, the server is SIGKILLed: the workers on the other
+    machine, whom nobody signals, end within seconds and say why."""
+    out = tmp_path / "run"
+    cfg = write_config(tmp_path / "cfg.yaml", box_map, steps=10**9, robots=2)
+    node = Node(out, 29614, 1, 2, 0, ["--config", str(cfg)])
+    try:
+        wait_for("the first evaluation", lambda: len(rows(out)) >= 1, [node])
+        node.proc.send_signal(signal.SIGTERM)
+        node.finish()
+    finally:
+        node.kill()
+    assert "interrupted by SIGTERM" in (out / "run.log").read_text()
+    assert load_checkpoint(out / "checkpoint.pt")["counters"]["env_steps"] > 0
+
+    evaluated = len(rows(out))
+    nodes = [Node(out, 29615, 2, 1, 0, ["--resume"]), Node(out, 29615, 2, 2, 1, ["--resume"])]
+    try:
+        wait_for("the resumed run's evaluation", lambda: len(rows(out)) > evaluated, nodes)
+        workers = nodes[1].ranks()
+        assert sorted(workers) == [1, 2]
+        os.kill(nodes[0].ranks()[0], signal.SIGKILL)
+        t0 = time.monotonic()
+        while any(Path(f"/proc/{pid}").exists() and pid in descendants(nodes[1].proc.pid)
+                  for pid in workers.values()):  # fmt: skip
+            assert time.monotonic() - t0 < 20.0, "the workers outlived the server"
+            time.sleep(0.1)
+        code, output = nodes[1].finish()
+    finally:
+        for n in nodes:
+            n.kill()
+    assert code != 0
+    assert output.count("lost the parameter server") == 2, output
+
+
+def test_the_loopback_check_flags_what_leaves_the_machine():
+    ss = [
+        'tcp LISTEN 0 4096 *:29611 *:* users:(("torchrun",pid=10,fd=3))',
+        'tcp LISTEN 0 4096 [::]:29612 [::]:* users:(("python",pid=11,fd=3))',
+        'tcp ESTAB 0 0 127.0.0.1:40000 127.0.0.1:29611 users:(("python",pid=11,fd=4))',
+        'tcp ESTAB 0 0 [::ffff:127.0.0.1]:29611 [::ffff:127.0.0.1]:40000 users:(("torchrun",pid=10,fd=5))',
+        'tcp LISTEN 0 128 10.1.2.3:5000 0.0.0.0:* users:(("python",pid=11,fd=6))',
+        'tcp ESTAB 0 0 10.1.2.3:40001 169.254.169.254:80 users:(("python",pid=10,fd=7))',
+        'tcp ESTAB 0 0 10.1.2.3:40002 8.8.8.8:443 users:(("other",pid=99,fd=7))',
+    ]
+    bad = off_loopback_sockets({10, 11}, "\n".join(ss))
+    assert bad == ss[4:6]
+
+
+def test_outside_torchrun_the_backend_says_how_to_start_it(tmp_path, capsys, monkeypatch):
+    from curinav_ros.cli.main import main
+    from curinav_ros.learning.distributed import DistributedConfig, TorchrunEnv, rpc_options
+
+    for var in ("RANK", "WORLD_SIZE", "MASTER_ADDR", "MASTER_PORT"):
+        monkeypatch.delenv(var, raising=False)
+    assert main(["train", "--backend", "distributed", "--steps", "10", "--out", str(tmp_path)]) == 2
+    assert (
+        "runs under torchrun (RANK, WORLD_SIZE, MASTER_ADDR, MASTER_PORT not set)" in capsys.readouterr().err
+    )
+    assert main(["train", "--backend", "distributed", "--workers", "2", "--out", str(tmp_path)]) == 2
+    assert "drop --workers" in capsys.readouterr().err
+    env = TorchrunEnv.from_environ(
+        {"RANK": "1", "WORLD_SIZE": "3", "MASTER_ADDR": "10.0.0.1", "MASTER_PORT": "1"}
+    )
+    monkeypatch.setenv("TP_SOCKET_IFNAME", "lo")
+    with pytest.raises(RuntimeError, match="MASTER_ADDR is 10.0.0.1, another machine"):
+        rpc_options(env, DistributedConfig(), threads=2)
+
+
+def test_bench_train_distributed_measures_workers_and_server(tmp_path):
+    """`curinav bench train --backend distributed` smoke run: a real job of
+    each kind, tiny durations, no timing assertions."""
+    from curinav_ros.bench.distributed_bench import bench_distributed_setting, bench_server_capacity
+    from curinav_ros.resources import config_dir
+
+    config = config_dir() / "train" / "icm_entropy_fast.yaml"
+    rate = bench_distributed_setting(config, workers=1, robots_per_worker=2, seconds=0.5, warmup_s=0.0)
+    assert (rate.workers, rate.robots_per_worker) == (1, 2)
+    assert rate.env_steps == rate.updates * 2 * TrainConfig.from_yaml(config).a3c.rollout_steps > 0
+    capacity = bench_server_capacity(config, workers=2, seconds=0.5, warmup_s=0.0)
+    assert capacity.workers == 2 and capacity.env_steps == 0 and capacity.updates_per_s > 0
