@@ -85,6 +85,10 @@ def load_checkpoint(path: str | Path) -> dict[str, Any]:
             if data.get("icm_network") is not None
             else None
         )
+        # The input normalization's statistics (z-scores): shapes, finite, std > 0.
+        spec.check(f"{path}: network")
+        if icm_spec is not None:
+            icm_spec.check(f"{path}: icm_network")
     except ConfigError as exc:
         raise CheckpointError(str(exc)) from None
     sim: SimConfig = data["train_config_obj"].sim

@@ -11,6 +11,7 @@ from curinav_ros.core.config import ConfigError, SimConfig, build_dataclass, rea
 from curinav_ros.core.maps import MapError, resolve_map_path
 from curinav_ros.core.mapstream import MapEntry, parse_map_list
 from curinav_ros.learning.networks import INIT_SCHEMES
+from curinav_ros.learning.normalization import zscore_stats_for
 
 
 @dataclass(frozen=True)
@@ -65,6 +66,11 @@ class NetworkConfig:
     # "a3c" (the compact PyTorch A3C's: near-zero policy head, so the first
     # policy is uniform for every seed); networks.INIT_SCHEMES.
     init: str = "torch"
+    # "scale" (the observation as is, SPEC.md) or "zscore" (the authors' z-scores
+    # with statistics of the training map, read from zscore_stats: a bundled name,
+    # "map1" = config/normalization/map1_zscore.yaml, or a .yaml path); normalization.py.
+    input_normalization: str = "scale"
+    zscore_stats: str = "map1"
 
 
 @dataclass(frozen=True)
@@ -172,6 +178,7 @@ class TrainConfig:
             if not ok:
                 raise ConfigError(f"{where}: {name} has an invalid value {value!r}")
         self.sim.validate(f"{where}: sim")
+        zscore_stats_for(self.network, self.sim, where)  # a bad statistics file fails here
         for i, entry in enumerate(self.run.maps):
             if isinstance(entry, str):
                 try:

@@ -1,14 +1,16 @@
 """The actor-critic and the Intrinsic Curiosity Module (SPEC.md: Networks).
 
 Observations are ``[laser (num_beams), goal (3)]`` as made by
-``core.observation.make_observation``.
+``core.observation.make_observation``. With ``input_normalization: zscore``
+both networks first z-score their inputs with the statistics their spec holds
+(learning/normalization.py); "scale" feeds the observation as is.
 """
 
 from __future__ import annotations
 
 import contextlib
 from collections.abc import Iterator
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 
 import torch
 import torch.nn.functional as F
@@ -16,6 +18,7 @@ from torch import nn
 
 from curinav_ros.core.observation import GOAL_FEATURES
 from curinav_ros.core.world import NUM_ACTIONS
+from curinav_ros.learning.normalization import check_normalization, parse_float_tuple
 
 LstmState = tuple[torch.Tensor, torch.Tensor]
 
@@ -38,9 +41,21 @@ class NetworkSpec:
     fc2: int = 16
     lstm_cells: int = 16
     num_actions: int = NUM_ACTIONS
+    # "scale": the observation as is (SPEC.md's map-independent scaling); "zscore":
+    # (obs - input_mean) / input_std per input (num_beams + 3 values each), the
+    # authors' normalization with statistics of the training map (normalization.py).
+    input_normalization: str = "scale"
+    input_mean: tuple[float, ...] = field(default=(), metadata={"parse": parse_float_tuple})
+    input_std: tuple[float, ...] = field(default=(), metadata={"parse": parse_float_tuple})
 
     def to_dict(self) -> dict:
         return asdict(self)
+
+    def check(self, where: str = "network") -> None:
+        """ConfigError unless the input normalization fits this network's input."""
+        check_normalization(
+            self.input_normalization, self.input_mean, self.input_std, self.num_beams + GOAL_FEATURES, where
+        )
 
 
 @dataclass(frozen=True)
@@ -51,9 +66,17 @@ class IcmSpec:
     inverse_hidden: int = 32
     forward_hidden: tuple[int, int] = (64, 32)
     num_actions: int = NUM_ACTIONS
+    # As NetworkSpec's, over the laser beams only (the ICM reads no goal).
+    input_normalization: str = "scale"
+    laser_mean: tuple[float, ...] = field(default=(), metadata={"parse": parse_float_tuple})
+    laser_std: tuple[float, ...] = field(default=(), metadata={"parse": parse_float_tuple})
 
     def to_dict(self) -> dict:
         return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
+
+    def check(self, where: str = "icm_network") -> None:
+        """ConfigError unless the input normalization fits the laser input."""
+        check_normalization(self.input_normalization, self.laser_mean, self.laser_std, self.num_beams, where)
 
 
 def step_inference() -> contextlib.AbstractContextManager:
@@ -82,14 +105,28 @@ def _conv_out(n: int, kernel: int, stride: int) -> int:
     return (n - kernel) // stride + 1
 
 
+def _register_zscore(
+    module: nn.Module, mode: str, mean: tuple[float, ...], std: tuple[float, ...]
+) -> bool:
+    """The z-score statistics as buffers ``input_mean`` / ``input_std`` (not in the
+    state_dict: the spec, saved in every checkpoint, holds them); True for "zscore"."""
+    if mode != "zscore":
+        return False
+    module.register_buffer("input_mean", torch.tensor(mean, dtype=torch.float32), persistent=False)
+    module.register_buffer("input_std", torch.tensor(std, dtype=torch.float32), persistent=False)
+    return True
+
+
 class ActorCritic(nn.Module):
     """laser -> conv(8,k5,s2) ELU -> conv(8,k3,s2) ELU -> FC64 ELU -> FC16 ELU;
     [., goal] -> LSTM16 (optional); [., goal] -> policy logits and value."""
 
     def __init__(self, spec: NetworkSpec) -> None:
         super().__init__()
+        spec.check()
         self.spec = spec
         s = spec
+        self.zscore = _register_zscore(self, s.input_normalization, s.input_mean, s.input_std)
         self.conv1 = nn.Conv1d(1, s.conv_channels, s.conv1_kernel, stride=s.conv_stride)
         self.conv2 = nn.Conv1d(s.conv_channels, s.conv_channels, s.conv2_kernel, stride=s.conv_stride)
         n = _conv_out(_conv_out(s.num_beams, s.conv1_kernel, s.conv_stride), s.conv2_kernel, s.conv_stride)
@@ -109,9 +146,14 @@ class ActorCritic(nn.Module):
         return zeros, zeros.clone()
 
     def embed(self, obs: torch.Tensor) -> torch.Tensor:
-        """Per-step features before the LSTM, for any leading batch shape (..., obs)."""
+        """Per-step features before the LSTM, for any leading batch shape (..., obs):
+        [conv/FC features, goal inputs], both from the normalized observation. This is
+        the one place the input normalization is applied (forward and unroll both
+        start here and take the heads' goal inputs from its last GOAL_FEATURES)."""
         lead = obs.shape[:-1]
         obs = obs.reshape(-1, obs.shape[-1])
+        if self.zscore:
+            obs = (obs - self.input_mean) / self.input_std
         laser = obs[:, : self.spec.num_beams] * self.spec.laser_gain
         goal = obs[:, self.spec.num_beams :]
         x = F.elu(self.conv1(laser.unsqueeze(1)))
@@ -128,11 +170,11 @@ class ActorCritic(nn.Module):
         self, obs: torch.Tensor, state: LstmState | None
     ) -> tuple[torch.Tensor, torch.Tensor, LstmState | None]:
         """One step for a batch: obs (B, obs) -> logits (B, A), value (B,), new state."""
-        core = self.embed(obs)
+        core = features = self.embed(obs)
         if self.spec.use_lstm:
             state = self.lstm(core, state)
             core = state[0]
-        logits, value = self.heads(core, obs[:, self.spec.num_beams :])
+        logits, value = self.heads(core, features[:, -GOAL_FEATURES:])
         return logits, value, state
 
     def unroll(
@@ -141,7 +183,7 @@ class ActorCritic(nn.Module):
         """A rollout: obs (T, B, obs); ``starts[t, b]`` is 1.0 where a new episode
         begins at step t (its LSTM state is zeroed there). Returns logits (T, B, A),
         values (T, B) and the state after the last step."""
-        core = self.embed(obs)  # the feed-forward part batched over all T*B steps
+        core = features = self.embed(obs)  # the feed-forward part batched over all T*B steps
         if self.spec.use_lstm:
             outs = []
             h, c = state
@@ -151,7 +193,7 @@ class ActorCritic(nn.Module):
                 outs.append(h)
             core = torch.stack(outs)
             state = (h, c)
-        logits, values = self.heads(core, obs[..., self.spec.num_beams :])
+        logits, values = self.heads(core, features[..., -GOAL_FEATURES:])
         return logits, values, state
 
 
@@ -207,7 +249,9 @@ class ICM(nn.Module):
 
     def __init__(self, spec: IcmSpec) -> None:
         super().__init__()
+        spec.check()
         self.spec = spec
+        self.zscore = _register_zscore(self, spec.input_normalization, spec.laser_mean, spec.laser_std)
         enc = list(spec.encoder)
         self.encoder = _mlp([spec.num_beams, *enc], last_activation=True)
         self.inverse = _mlp([2 * enc[-1], spec.inverse_hidden, spec.num_actions], last_activation=False)
@@ -220,6 +264,9 @@ class ICM(nn.Module):
     ) -> tuple[torch.Tensor, torch.Tensor]:
         """Batch (N, beams), (N, beams), (N,) -> inverse logits (N, A), per-transition
         forward error 0.5 * mean_d (phi_hat - phi_t1)^2, shape (N,)."""
+        if self.zscore:  # the same normalization as the actor-critic's laser input
+            laser = (laser - self.input_mean) / self.input_std
+            next_laser = (next_laser - self.input_mean) / self.input_std
         phi = self.encoder(laser * self.spec.laser_gain)
         phi_next = self.encoder(next_laser * self.spec.laser_gain)
         inverse_logits = self.inverse(torch.cat([phi, phi_next], dim=1))

@@ -32,6 +32,7 @@ from curinav_ros.learning.checkpoint import (
 from curinav_ros.learning.config import TrainConfig
 from curinav_ros.learning.evaluation import VALIDATION_SEED, evaluate, generate_episodes
 from curinav_ros.learning.networks import ICM, ActorCritic, IcmSpec, NetworkSpec, initialize
+from curinav_ros.learning.normalization import icm_normalization, network_normalization, zscore_stats_for
 from curinav_ros.learning.processes import (
     StopRequest,
     describe_exit,
@@ -89,14 +90,21 @@ def build_shared(config: TrainConfig) -> SharedTraining:
     torch.manual_seed(config.run.seed)  # reproducible initial weights
     beams = config.sim.laser.num_beams
     net = config.network
-    actor_critic = ActorCritic(NetworkSpec(num_beams=beams, use_lstm=net.use_lstm, laser_gain=net.laser_gain))
+    # The z-score statistics (network.input_normalization: zscore) go into the specs,
+    # so every model built from them, and every checkpoint, carries them.
+    stats = zscore_stats_for(net, config.sim)
+    actor_critic = ActorCritic(
+        NetworkSpec(
+            num_beams=beams, use_lstm=net.use_lstm, laser_gain=net.laser_gain, **network_normalization(stats)
+        )
+    )
     initialize(actor_critic, net.init)
     actor_critic.share_memory()
     a3c = config.a3c
     optim_ac = SharedAdam(actor_critic.parameters(), lr=a3c.lr, betas=a3c.betas, eps=a3c.eps)
     icm = optim_icm = None
     if config.icm.enabled:
-        icm = ICM(IcmSpec(num_beams=beams, laser_gain=net.laser_gain))
+        icm = ICM(IcmSpec(num_beams=beams, laser_gain=net.laser_gain, **icm_normalization(stats)))
         icm.share_memory()
         optim_icm = SharedAdam(icm.parameters(), lr=config.icm.lr, betas=a3c.betas, eps=a3c.eps)
     return SharedTraining(
@@ -204,6 +212,13 @@ class Trainer:
         self.config = config
         self.shared = build_shared(config)
         if saved is not None:
+            built = self.shared.actor_critic.spec.to_dict()
+            changed = [k for k, v in saved["network_spec"].to_dict().items() if built.get(k) != v]
+            if changed:  # e.g. the z-score statistics file changed since the run started
+                raise TrainingError(
+                    f"--resume: {path} holds another network than its config builds now; "
+                    f"differing: {', '.join(changed)}"
+                )
             actor_critic, icm = build_models(saved)
             self.shared.actor_critic.load_state_dict(actor_critic.state_dict())
             if self.shared.icm is not None and icm is not None:
