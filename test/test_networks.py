@@ -90,3 +90,37 @@ def test_config_rejects_an_unknown_init_scheme_by_field_and_value():
     message = r"t\.yaml: network\.init \(one of torch, a3c\) has an invalid value 'zero'"
     with pytest.raises(ConfigError, match=message):
         TrainConfig.from_dict({"network": {"init": "zero"}}).validate("t.yaml")
+
+
+def test_feature_norm_adds_a_layer_norm_before_the_lstm_and_round_trips(tmp_path):
+    from curinav_ros.learning.checkpoint import build_models, load_checkpoint, save_checkpoint
+    from curinav_ros.learning.config import TrainConfig
+
+    plain = ActorCritic(NetworkSpec())
+    normed = ActorCritic(NetworkSpec(feature_norm=True))
+    assert count(normed) == count(plain) + 2 * 16  # the LayerNorm's gain and bias over fc2's 16
+    # large inputs: the trunk features reach the LSTM with zero mean and unit std per step
+    obs = torch.rand(64, 75) * 50
+    features = normed.embed(obs)[:, :16].detach()
+    assert features.mean(1).abs().max() < 1e-4
+    assert (features.std(1, unbiased=False) - 1).abs().max() < 1e-3
+    plain_std = plain.embed(obs)[:, :16].detach().std(1, unbiased=False)
+    assert (plain_std - 1).abs().max() > 0.05  # without it they are not
+    # a checkpoint carries the flag and the LayerNorm's weights
+    with torch.no_grad():
+        normed.feature_norm.weight.mul_(1.7)
+    save_checkpoint(tmp_path / "c.pt", actor_critic=normed, icm=None, config=TrainConfig(), counters={})
+    loaded, _ = build_models(load_checkpoint(tmp_path / "c.pt"))
+    assert loaded.spec.feature_norm
+    assert torch.equal(loaded.feature_norm.weight, normed.feature_norm.weight)
+    logits, value, _ = normed(obs[:4], normed.initial_state(4))
+    logits2, value2, _ = loaded(obs[:4], loaded.initial_state(4))
+    assert torch.allclose(logits, logits2) and torch.allclose(value, value2)
+
+
+def test_bundled_model_has_no_feature_norm():
+    from curinav_ros.learning.checkpoint import build_models, load_checkpoint
+    from curinav_ros.learning.policy import default_model_path
+
+    model, _ = build_models(load_checkpoint(default_model_path()))
+    assert not model.spec.feature_norm and model.feature_norm is None

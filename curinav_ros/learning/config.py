@@ -66,6 +66,9 @@ class NetworkConfig:
     # "a3c" (the compact PyTorch A3C's: near-zero policy head, so the first
     # policy is uniform for every seed); networks.INIT_SCHEMES.
     init: str = "torch"
+    # LayerNorm on the trunk's features before the LSTM (networks.NetworkSpec.feature_norm);
+    # False = the paper's network.
+    feature_norm: bool = False
     # "scale" (the observation as is, SPEC.md) or "zscore" (the authors' z-scores
     # with statistics of the training map, read from zscore_stats: a bundled name,
     # "map1" = config/normalization/map1_zscore.yaml, or a .yaml path); normalization.py.

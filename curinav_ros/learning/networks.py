@@ -41,6 +41,10 @@ class NetworkSpec:
     fc2: int = 16
     lstm_cells: int = 16
     num_actions: int = NUM_ACTIONS
+    # LayerNorm on the trunk's features (after fc2) before the LSTM and heads; off =
+    # the paper's network. Unbounded ELU features let the LSTM's gates saturate,
+    # after which its output no longer depends on the input and gets no gradient.
+    feature_norm: bool = False
     # "scale": the observation as is (SPEC.md's map-independent scaling); "zscore":
     # (obs - input_mean) / input_std per input (num_beams + 3 values each), the
     # authors' normalization with statistics of the training map (normalization.py).
@@ -132,6 +136,7 @@ class ActorCritic(nn.Module):
         n = _conv_out(_conv_out(s.num_beams, s.conv1_kernel, s.conv_stride), s.conv2_kernel, s.conv_stride)
         self.fc1 = nn.Linear(s.conv_channels * n, s.fc1)
         self.fc2 = nn.Linear(s.fc1, s.fc2)
+        self.feature_norm = nn.LayerNorm(s.fc2) if s.feature_norm else None
         core_out = s.fc2 + GOAL_FEATURES
         if s.use_lstm:
             self.lstm = nn.LSTMCell(core_out, s.lstm_cells)
@@ -160,6 +165,8 @@ class ActorCritic(nn.Module):
         x = F.elu(self.conv2(x))
         x = F.elu(self.fc1(x.flatten(1)))
         x = F.elu(self.fc2(x))
+        if self.feature_norm is not None:
+            x = self.feature_norm(x)
         return torch.cat([x, goal], dim=1).reshape(*lead, -1)
 
     def heads(self, core: torch.Tensor, goal: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:

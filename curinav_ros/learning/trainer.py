@@ -95,7 +95,11 @@ def build_shared(config: TrainConfig) -> SharedTraining:
     stats = zscore_stats_for(net, config.sim)
     actor_critic = ActorCritic(
         NetworkSpec(
-            num_beams=beams, use_lstm=net.use_lstm, laser_gain=net.laser_gain, **network_normalization(stats)
+            num_beams=beams,
+            use_lstm=net.use_lstm,
+            laser_gain=net.laser_gain,
+            feature_norm=net.feature_norm,
+            **network_normalization(stats),
         )
     )
     initialize(actor_critic, net.init)
