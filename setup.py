@@ -81,6 +81,12 @@ def data_files() -> list[tuple[str, list[str]]]:
         (f"share/{PACKAGE}/maps", sorted(glob("maps/*.yaml") + glob("maps/*.pgm"))),
         # the fixed evaluation sets (curinav episodes generate)
         (f"share/{PACKAGE}/maps/episodes", sorted(glob("maps/episodes/*.json"))),
+        # the held-out evaluation suite (curinav map heldout)
+        (
+            f"share/{PACKAGE}/maps/heldout",
+            sorted(glob("maps/heldout/*.yaml") + glob("maps/heldout/*.pgm") + glob("maps/heldout/*.json")),
+        ),
+        (f"share/{PACKAGE}/maps/heldout/episodes", sorted(glob("maps/heldout/episodes/*.json"))),
     ]
     for sub in sorted({p.rsplit("/", 1)[0] for p in glob("config/**/*.yaml", recursive=True)}):
         files.append((f"share/{PACKAGE}/{sub}", sorted(glob(f"{sub}/*.yaml"))))

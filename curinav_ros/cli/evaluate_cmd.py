@@ -1,8 +1,11 @@
-"""`curinav evaluate`: a checkpoint on the fixed test sets of maps (the paper's Tables I/II)."""
+"""`curinav evaluate`: a checkpoint on the fixed test sets of maps (the paper's Tables I/II),
+and the generalization options (held-out suite, goal-distance range, step cap, scanner)."""
 
 from __future__ import annotations
 
 import argparse
+import sys
+import time
 from pathlib import Path
 
 from curinav_ros.cli.episodes_cmd import BUNDLED_MAPS
@@ -15,21 +18,80 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         description="Greedy policy, the fixed seeded episode set of each map (maps/episodes/<map>.json), "
         "the checkpoint's evaluation step cap (400). Prints a Markdown table (success %%, SPL %%, steps "
         "mean ± std over all and over successful episodes, collision %%, timeout %%) and writes it "
-        "as <ckpt stem>_eval.md/.csv/.json.",
+        "as <ckpt stem>_eval.md/.csv/.json. Progress goes to stderr.",
     )
     p.add_argument("--model", required=True, type=Path, help="checkpoint (.pt) written by `curinav train`")
-    p.add_argument("--maps", nargs="+", default=BUNDLED_MAPS, help="maps to test on (default: %(default)s)")
+    p.add_argument(
+        "--maps",
+        nargs="+",
+        default=BUNDLED_MAPS,
+        help="maps to test on: bundled names, map_server YAML paths, 'heldout' (the held-out suite of "
+        "generated maps, maps/heldout/) or one of its maps as heldout/NAME (default: %(default)s)",
+    )
     p.add_argument("--episodes", type=int, default=300, help="episodes per map (default: %(default)s)")
+    p.add_argument(
+        "--goal-distance",
+        default=None,
+        metavar="MIN:MAX",
+        help="draw each map's episodes (seeded, the same for every policy) with a geodesic start-goal "
+        "distance in [MIN, MAX] m instead of its fixed set; a map without such pairs is an error",
+    )
+    p.add_argument(
+        "--max-steps",
+        default=None,
+        metavar="N|auto",
+        help="step cap: N steps, or auto = max(the checkpoint's cap, ceil(k x geodesic / forward step)), "
+        "k the checkpoint's task.step_cap_per_geodesic or 3 (default: the checkpoint's cap)",
+    )
+    p.add_argument(
+        "--sensor",
+        default=None,
+        metavar="PRESET",
+        help="simulate a real scanner and feed its LaserScan through the scan adapter as policy_node "
+        "does; lds01 = TurtleBot3 LDS-01 (3.5 m, 1 deg over 360 deg, its noise)",
+    )
     p.add_argument(
         "--out", type=Path, default=None, help="directory for the tables (default: next to the checkpoint)"
     )
     p.set_defaults(func=run)
 
 
-def run(args: argparse.Namespace) -> int:
-    from curinav_ros.learning.report import evaluate_checkpoint
+class Progress:
+    """Throttled progress lines on stderr: one per map when it ends, and every
+    ``every_s`` seconds while a map runs."""
 
-    report = evaluate_checkpoint(args.model, args.maps, episodes=args.episodes)
+    def __init__(self, every_s: float) -> None:
+        self.every_s = every_s
+        self.start = time.monotonic()
+        self.last = self.start
+
+    def __call__(self, name: str, k: int, maps: int, done: int, total: int) -> None:
+        now = time.monotonic()
+        if done < total and now - self.last < self.every_s:
+            return
+        self.last = now
+        print(
+            f"evaluate: map {k + 1}/{maps} {name}: {done}/{total} episodes ended, {now - self.start:.0f} s",
+            file=sys.stderr,
+            flush=True,
+        )
+
+
+def run(args: argparse.Namespace) -> int:
+    from curinav_ros.learning.evaluation import EVAL_SETTINGS
+    from curinav_ros.learning.report import evaluate_checkpoint, parse_goal_distance, parse_max_steps
+
+    goal_distance = None if args.goal_distance is None else parse_goal_distance(args.goal_distance)
+    max_steps = None if args.max_steps is None else parse_max_steps(args.max_steps)
+    report = evaluate_checkpoint(
+        args.model,
+        args.maps,
+        episodes=args.episodes,
+        goal_distance=goal_distance,
+        max_steps=max_steps,
+        sensor=args.sensor,
+        progress=Progress(EVAL_SETTINGS.progress_every_s),
+    )
     print(report.markdown())
     out = args.out if args.out is not None else args.model.parent
     for path in report.write(out, args.model.stem):

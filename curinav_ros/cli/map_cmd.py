@@ -60,6 +60,36 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     gen.add_argument("-o", "--output", required=True, type=Path, help="map_server YAML to write (.yaml)")
     gen.set_defaults(func=run_generate)
 
+    held = sub.add_parser(
+        "heldout",
+        help="write (or check) the held-out evaluation suite under maps/heldout/",
+        description="Generate the held-out suite (curinav_ros/learning/heldout.py: 3 families x 10 maps, "
+        "generator seeds >= 1000000, reserved for evaluation) with each map's fixed episodes and a "
+        "manifest. With --check, regenerate every map from the manifest and compare with the stored "
+        "files instead (exit 1 when the generator no longer reproduces them).",
+    )
+    held.add_argument(
+        "--out-dir", type=Path, default=None, help="directory (default: the package's maps/heldout)"
+    )
+    held.add_argument("--check", action="store_true", help="compare instead of writing")
+    held.set_defaults(func=run_heldout)
+
+
+def run_heldout(args: argparse.Namespace) -> int:
+    from curinav_ros.learning.heldout import build_suite, check_suite, suite_dir
+
+    directory = args.out_dir or suite_dir()
+    if args.check:
+        bad = check_suite(directory)
+        if bad:
+            print(f"{directory}: regenerated maps differ from the stored ones: {', '.join(bad)}")
+            return 1
+        print(f"{directory}: every map regenerates bit for bit from the manifest")
+        return 0
+    written = build_suite(directory)
+    print(f"wrote {len(written)} files under {directory}")
+    return 0
+
 
 def run_generate(args: argparse.Namespace) -> int:
     if args.output.suffix not in (".yaml", ".yml"):

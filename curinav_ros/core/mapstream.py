@@ -38,6 +38,10 @@ from curinav_ros.core.floorplan import (
 from curinav_ros.core.maps import OccupancyMap, load_map
 from curinav_ros.core.sim import PreparedMap, prepare_map
 
+# Generator seeds from here up are reserved for evaluation (the held-out suite,
+# learning/heldout.py): a training spec whose seed range reaches them is refused.
+HELDOUT_SEED_MIN = 1_000_000
+
 
 @dataclass(frozen=True)
 class GeneratedMaps:
@@ -130,6 +134,11 @@ def parse_map_entry(value: Any, where: str) -> MapEntry:
     seeds = _range(value.get("seeds", [0, 999]), f"{where}.seeds", integer=True)
     if seeds[0] < 0:
         raise ConfigError(f"{where}.seeds: seeds must be >= 0, got {list(seeds)}")
+    if seeds[1] >= HELDOUT_SEED_MIN:
+        raise ConfigError(
+            f"{where}.seeds: {list(seeds)} reaches the seeds reserved for the held-out evaluation "
+            f"suite (>= {HELDOUT_SEED_MIN}); keep training seeds below it"
+        )
     clutter = _range(value.get("clutter", 0.0), f"{where}.clutter")
     if clutter[0] < 0.0 or clutter[1] > MAX_CLUTTER:
         raise ConfigError(f"{where}.clutter: density must be 0-{MAX_CLUTTER:g} per m2, got {list(clutter)}")

@@ -136,6 +136,11 @@ class EpisodeSampler:
         return geodesic_distance(self.clear, self.map, x0, y0, x1, y1)
 
     @property
+    def num_goal_sources(self) -> int:
+        """Fixed clear cells of the geodesic-range draw (``goal_field(j)``, j below this)."""
+        return int(self._source_cells.shape[0])
+
+    @property
     def num_clear_cells(self) -> int:
         return int(self._rows.shape[0])
 

@@ -1,9 +1,17 @@
 """The evaluation protocol (SPEC.md): greedy policy, a fixed seeded episode set
-per map, 400-step cap; all episodes of a set run as one batch of robots."""
+per map, 400-step cap; all episodes of a set run as one batch of robots.
+
+Beyond the paper (SPEC_NOTES.md "Evaluation for generalization"): the held-out
+suite's maps and episodes (``learning/heldout.py``), episode sets drawn in a
+geodesic range (``goal_distance_episodes``), a distance-scaled step cap and a
+simulated real scanner (``SENSOR_PRESETS``) are options of ``curinav evaluate``
+(``learning/report.py``); without them every number is as before."""
 
 from __future__ import annotations
 
 import json
+import math
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -11,8 +19,8 @@ import numpy as np
 import torch
 
 from curinav_ros.core.config import SimConfig
-from curinav_ros.core.maps import load_map
-from curinav_ros.core.sim import NavSim
+from curinav_ros.core.maps import MapError, load_map
+from curinav_ros.core.sim import NavSim, sampling_robot
 from curinav_ros.core.task import Episode, EpisodeSampler, spl
 from curinav_ros.learning.checkpoint import atomic_write_bytes
 from curinav_ros.learning.networks import ActorCritic, step_inference
@@ -23,16 +31,72 @@ VALIDATION_SEED = 777  # the training-time evaluator's own set, so model selecti
 # never looks at the test set
 
 
+@dataclass(frozen=True)
+class EvalSettings:
+    """The numbers of ``curinav evaluate``'s generalization options."""
+
+    # --max-steps auto with a checkpoint trained at fixed caps (task.step_cap_per_geodesic
+    # 0): this k in max(max_steps_eval, ceil(k x geodesic / forward_step)).
+    auto_step_cap_per_geodesic: float = 3.0
+    # Success by geodesic distance band (m, band edges) on maps whose longer side is
+    # above band_min_side m.
+    distance_bands: tuple[float, ...] = (3.0, 7.0, 15.0)
+    band_min_side: float = 10.0
+    progress_every_s: float = 10.0  # stderr progress lines of a long evaluation
+
+
+EVAL_SETTINGS = EvalSettings()
+
+
+def map_source(map_: str) -> str:
+    """What ``load_map``/``NavSim`` take for an evaluation map name: a held-out suite map
+    (``heldout/rooms_03``) is its YAML under maps/heldout/, anything else itself."""
+    from curinav_ros.learning import heldout
+
+    return str(heldout.map_path(map_)) if heldout.is_suite_name(map_) else map_
+
+
 def episodes_file(map_name: str) -> Path:
     return maps_dir() / "episodes" / f"{map_name}.json"
 
 
 def generate_episodes(map_: str, count: int, seed: int, sim: SimConfig | None = None) -> list[Episode]:
-    """``count`` episodes drawn deterministically from ``seed``."""
+    """``count`` episodes drawn deterministically from ``seed`` (for the largest robot
+    radius of a randomized config, ``sim.sampling_robot``)."""
     sim = sim or SimConfig()
-    sampler = EpisodeSampler(load_map(map_), sim.robot, sim.task)
+    sampler = EpisodeSampler(load_map(map_source(map_)), sampling_robot(sim), sim.task)
     rng = np.random.default_rng(seed)
     return [sampler.sample(rng) for _ in range(count)]
+
+
+def goal_distance_episodes(
+    map_: str, count: int, lo: float, hi: float, sim: SimConfig | None = None, seed: int = EVAL_SEED
+) -> list[Episode]:
+    """``count`` episodes of ``map_`` whose geodesic start-goal distance lies in [lo, hi] m,
+    drawn from ``seed`` by the training sampler's range draw (``EpisodeSampler``), so the
+    set is the same for every policy. MapError naming the map and the range when the map
+    holds no such pair (checked before any draw) or a draw found none. The episodes carry
+    no geodesic: the evaluation computes the exact one of each, as for any fixed set."""
+    sim = sim or SimConfig()
+    task = replace(sim.task, goal_distance_min=float(lo), goal_distance_max=float(hi))
+    sampler = EpisodeSampler(load_map(map_source(map_)), sampling_robot(sim), task)
+    sampler.prepare_goal_fields()
+    fields = [sampler.goal_field(j)[2] for j in range(sampler.num_goal_sources)]
+    longest = max((float(d[-1]) for d in fields if d.size), default=0.0)
+    flag = f"--goal-distance {lo:g}:{hi:g}"
+    if longest < lo:
+        raise MapError(
+            f"{flag}: map '{map_}' has no start-goal pair with a geodesic distance in "
+            f"[{lo:g}, {hi:g}] m (the longest it holds is about {longest:.1f} m)"
+        )
+    rng = np.random.default_rng(seed)
+    episodes = [sampler.sample(rng) for _ in range(count)]
+    if sampler.range_misses:
+        raise MapError(
+            f"{flag}: map '{map_}' holds too few start-goal pairs with a geodesic distance in "
+            f"[{lo:g}, {hi:g}] m ({sampler.range_misses} of {count} draws found none)"
+        )
+    return [replace(ep, geodesic=None) for ep in episodes]
 
 
 def write_episode_set(path: Path, map_name: str, episodes: list[Episode], seed: int) -> None:
@@ -47,7 +111,12 @@ def write_episode_set(path: Path, map_name: str, episodes: list[Episode], seed: 
 
 def fixed_test_set(map_: str, count: int = 300, sim: SimConfig | None = None) -> list[Episode]:
     """The fixed test set of a map: the saved file under maps/episodes/ for a
-    bundled map, else generated from EVAL_SEED (identical for every policy)."""
+    bundled map, the suite's stored set for a held-out map (with their geodesic
+    distances), else generated from EVAL_SEED (identical for every policy)."""
+    from curinav_ros.learning import heldout
+
+    if heldout.is_suite_name(map_):
+        return heldout.read_episodes(map_)[:count]
     path = episodes_file(map_)
     if path.is_file():
         doc = json.loads(path.read_text())
@@ -95,7 +164,8 @@ _GEODESIC_CACHE: dict[tuple, np.ndarray] = {}  # the evaluator reuses one valida
 def geodesic_distances(sim: NavSim, episodes: list[Episode]) -> np.ndarray:
     """Geodesic start-goal distance (m) of each episode, by the grid search of the episode
     sampler (``EpisodeSampler.geodesic_distance``); the straight-line distance where the
-    search finds none. Cached per map, clearance and episode list."""
+    search finds none. An episode that carries its distance (the held-out suite stores the
+    same search's result) keeps it. Cached per map, clearance and episode list."""
     sampler = sim.sampler
     key = (
         sim.map.source,
@@ -108,7 +178,11 @@ def geodesic_distances(sim: NavSim, episodes: list[Episode]) -> np.ndarray:
     )
     cached = _GEODESIC_CACHE.get(key)
     if cached is None:
-        cached = np.array([sampler.geodesic_distance(e.x, e.y, e.goal_x, e.goal_y) for e in episodes])
+        cached = np.array([
+            e.geodesic if e.geodesic is not None and math.isfinite(e.geodesic)
+            else sampler.geodesic_distance(e.x, e.y, e.goal_x, e.goal_y)
+            for e in episodes
+        ])
         straight = np.array([np.hypot(e.goal_x - e.x, e.goal_y - e.y) for e in episodes])
         cached = np.where(np.isfinite(cached), cached, straight)
         if len(_GEODESIC_CACHE) >= 16:
@@ -123,17 +197,26 @@ def evaluate(
     episodes: list[Episode],
     sim_config: SimConfig,
     record_paths: bool = False,
+    progress: Callable[[int, int], None] | None = None,
 ) -> EvalResult:
-    """Run every episode greedily to its end (goal, collision or the evaluation cap)."""
+    """Run every episode greedily to its end (goal, collision or the evaluation cap).
+    ``progress(done, total)`` is called after every step of the batch."""
     with step_inference():
-        return _evaluate(model, map_, episodes, sim_config, record_paths)
+        return _evaluate(model, map_, episodes, sim_config, record_paths, progress)
 
 
 def _evaluate(
-    model: ActorCritic, map_: str, episodes: list[Episode], sim_config: SimConfig, record_paths: bool
+    model: ActorCritic,
+    map_: str,
+    episodes: list[Episode],
+    sim_config: SimConfig,
+    record_paths: bool,
+    progress: Callable[[int, int], None] | None = None,
 ) -> EvalResult:
     n = len(episodes)
-    sim = NavSim(map_, num_robots=n, config=sim_config, max_steps=sim_config.task.max_steps_eval)
+    sim = NavSim(map_source(map_), num_robots=n, config=sim_config, max_steps=sim_config.task.max_steps_eval)
+    if sim.randomized is not None:  # a simulated scanner's noise, the same for every policy
+        sim.seed_robots([EVAL_SEED + i for i in range(n)])
     geodesic = geodesic_distances(sim, episodes)
     if sim_config.task.step_cap_per_geodesic > 0:  # the cap scales with each episode's distance
         episodes = [replace(ep, geodesic=float(g)) for ep, g in zip(episodes, geodesic, strict=True)]
@@ -169,6 +252,8 @@ def _evaluate(
             for i in active.tolist():
                 paths[i].append(sim.pose[i].copy())
         active = active[~(r.terminated | r.truncated)]
+        if progress is not None:
+            progress(n - active.size, n)
     return EvalResult(
         map=str(map_),
         success=success,

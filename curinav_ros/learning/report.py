@@ -7,16 +7,29 @@ import csv
 import io
 import json
 import math
-from dataclasses import dataclass, field
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
+from curinav_ros.core.config import SENSOR_PRESETS, RandomizationConfig, SimConfig
+from curinav_ros.learning import heldout
 from curinav_ros.learning.checkpoint import (
     atomic_write_bytes,
     build_models,
     load_checkpoint,
 )
-from curinav_ros.learning.evaluation import EVAL_SEED, EvalResult, evaluate, fixed_test_set
+from curinav_ros.learning.evaluation import (
+    EVAL_SEED,
+    EVAL_SETTINGS,
+    EvalResult,
+    evaluate,
+    fixed_test_set,
+    goal_distance_episodes,
+    map_source,
+)
 
 # Columns of the CSV (and keys of each JSON row), in order.
 CSV_FIELDS = [
@@ -44,8 +57,27 @@ class EvalReport:
     max_steps: int
     rows: list[dict[str, Any]] = field(default_factory=list)  # one summary per map
     results: list[EvalResult] = field(default_factory=list)
+    # The generalization options (empty / None: the paper's protocol, and the tables and
+    # JSON keys are exactly as without them).
+    step_cap_per_geodesic: float = 0.0  # k of the distance-scaled cap, 0 = fixed max_steps
+    sensor: str = ""  # a SENSOR_PRESETS name
+    goal_distance: tuple[float, float] | None = None  # m, the episodes' geodesic range
+    bands: list[dict[str, Any]] = field(default_factory=list)  # success by distance band
+
+    def options(self) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        if self.step_cap_per_geodesic > 0:
+            out["step_cap_per_geodesic"] = self.step_cap_per_geodesic
+        if self.sensor:
+            out["sensor"] = self.sensor
+        if self.goal_distance is not None:
+            out["goal_distance_m"] = list(self.goal_distance)
+        return out
 
     def to_dict(self) -> dict[str, Any]:
+        extra: dict[str, Any] = self.options()
+        if self.bands:
+            extra["distance_bands"] = [{k: _json_number(v) for k, v in b.items()} for b in self.bands]
         return {
             "checkpoint": self.checkpoint,
             "variant": self.variant,
@@ -56,13 +88,26 @@ class EvalReport:
             "max_steps": self.max_steps,
             "episode_seed": EVAL_SEED,
             "maps": [{k: _json_number(row[k]) for k in CSV_FIELDS} for row in self.rows],
+            **extra,
         }
 
     def markdown(self) -> str:
+        if self.step_cap_per_geodesic > 0:
+            cap = (
+                f"step cap max({self.max_steps}, ceil({self.step_cap_per_geodesic:g} x geodesic / "
+                "forward step))"
+            )
+        else:
+            cap = f"{self.max_steps}-step cap"
+        episodes = "fixed episode set"
+        if self.goal_distance is not None:
+            lo, hi = self.goal_distance
+            episodes = f"fixed episode set with geodesic start-goal distances in [{lo:g}, {hi:g}] m"
+        sensor = f", simulated scanner `{self.sensor}` through the scan adapter" if self.sensor else ""
         head = (
             f"Checkpoint `{self.checkpoint}` (variant {self.variant}, trained on {self.train_map}, "
             f"{self.env_steps:,} env steps, {self.updates:,} updates); greedy policy, "
-            f"{self.max_steps}-step cap, fixed episode set (seed {EVAL_SEED}). SPL (success weighted "
+            f"{cap}, {episodes} (seed {EVAL_SEED}){sensor}. SPL (success weighted "
             "by path length, Anderson et al. 2018): mean of S l / max(p, l), l the geodesic start-goal "
             "distance, p the driven path length.\n\n"
         )
@@ -82,7 +127,20 @@ class EvalReport:
                 f"{r['steps_mean']:.1f} ± {r['steps_std']:.1f} | {ok} | "
                 f"{r['collision_pct']:.1f} | {r['timeout_pct']:.1f} |"
             )
-        return head + "\n".join(lines) + "\n"
+        text = head + "\n".join(lines) + "\n"
+        if self.bands:
+            text += (
+                "\nSuccess by geodesic start-goal distance (maps with a side over "
+                f"{EVAL_SETTINGS.band_min_side:g} m):\n\n"
+                "| Map | Distance (m) | Episodes | Success (%) | Collision (%) | Timeout (%) |\n"
+                "|---|---|---:|---:|---:|---:|\n"
+            )
+            for b in self.bands:
+                text += (
+                    f"| {b['map']} | {b['band']} | {b['episodes']} | {_pct(b['success_pct'])} | "
+                    f"{_pct(b['collision_pct'])} | {_pct(b['timeout_pct'])} |\n"
+                )
+        return text
 
     def csv(self) -> str:
         buf = io.StringIO()
@@ -110,6 +168,10 @@ class EvalReport:
         return paths
 
 
+def _pct(v: float) -> str:
+    return "–" if math.isnan(v) else f"{v:.1f}"
+
+
 def _json_number(v: Any) -> Any:
     """NaN (no successful episode) becomes null: strict JSON has no NaN."""
     if isinstance(v, float) and math.isnan(v):
@@ -117,17 +179,113 @@ def _json_number(v: Any) -> Any:
     return v
 
 
+def parse_goal_distance(text: str) -> tuple[float, float]:
+    """``"3:15"`` -> (3.0, 15.0); ValueError naming ``--goal-distance`` otherwise."""
+    parts = str(text).split(":")
+    try:
+        if len(parts) != 2:
+            raise ValueError
+        lo, hi = float(parts[0]), float(parts[1])
+    except ValueError:
+        raise ValueError(f"--goal-distance: expected MIN:MAX in metres like 3:15, got {text!r}") from None
+    if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 <= lo < hi):
+        raise ValueError(f"--goal-distance: need 0 <= MIN < MAX, got {text!r}")
+    return lo, hi
+
+
+def parse_max_steps(text: str) -> int | str:
+    """``"auto"`` or a positive integer; ValueError naming ``--max-steps`` otherwise."""
+    if str(text) == "auto":
+        return "auto"
+    try:
+        value = int(text)
+    except ValueError:
+        raise ValueError(f"--max-steps: expected a positive integer or 'auto', got {text!r}") from None
+    if value < 1:
+        raise ValueError(f"--max-steps: expected a positive integer or 'auto', got {text!r}")
+    return value
+
+
+def evaluation_config(
+    sim: SimConfig, max_steps: int | str | None = None, sensor: str | None = None
+) -> SimConfig:
+    """The simulator config of an evaluation: the checkpoint's, with training's sensor and
+    body randomization off (nominal robot), then the options: ``max_steps`` N (a fixed
+    N-step cap) or "auto" (the distance-scaled cap: the checkpoint's
+    task.step_cap_per_geodesic, else ``EVAL_SETTINGS.auto_step_cap_per_geodesic``), and a
+    ``sensor`` preset (``SENSOR_PRESETS``)."""
+    sim = replace(sim, randomization=RandomizationConfig())
+    if max_steps == "auto":
+        k = sim.task.step_cap_per_geodesic or EVAL_SETTINGS.auto_step_cap_per_geodesic
+        sim = replace(sim, task=replace(sim.task, step_cap_per_geodesic=k))
+    elif max_steps is not None:
+        sim = replace(sim, task=replace(sim.task, max_steps_eval=int(max_steps), step_cap_per_geodesic=0.0))
+    if sensor:
+        if sensor not in SENSOR_PRESETS:
+            raise ValueError(f"--sensor: unknown preset {sensor!r}; known: {', '.join(SENSOR_PRESETS)}")
+        sim = replace(sim, randomization=SENSOR_PRESETS[sensor])
+    sim.validate("evaluation")
+    return sim
+
+
+def band_label(lo: float, hi: float) -> str:
+    return f"{lo:g}-{hi:g}" if math.isfinite(hi) else f">= {lo:g}"
+
+
+def distance_bands(label: str, results: list[EvalResult]) -> list[dict[str, Any]]:
+    """Success, collision and timeout % per geodesic band (``EVAL_SETTINGS.distance_bands``)
+    over the episodes of ``results``."""
+    geo = np.concatenate([r.geodesic for r in results])
+    outcome = {
+        k: np.concatenate([getattr(r, k) for r in results]) for k in ("success", "collision", "timeout")
+    }
+    edges = (0.0, *EVAL_SETTINGS.distance_bands, math.inf)
+    out = []
+    for lo, hi in zip(edges[:-1], edges[1:], strict=True):
+        sel = (geo >= lo) & (geo < hi)
+        n = int(sel.sum())
+        row = {"map": label, "band": band_label(lo, hi), "episodes": n}
+        for k, v in outcome.items():
+            row[f"{k}_pct"] = 100.0 * float(v[sel].mean()) if n else math.nan
+        out.append(row)
+    return out
+
+
+def merged(name: str, results: list[EvalResult]) -> EvalResult:
+    """The episodes of several results as one (a suite's summary row)."""
+    return EvalResult(
+        map=name,
+        **{
+            k: np.concatenate([getattr(r, k) for r in results])
+            for k in ("success", "collision", "timeout", "steps", "total_reward", "path_length", "geodesic")
+        },
+    )
+
+
 def evaluate_checkpoint(
-    checkpoint: str | Path, maps: list[str], episodes: int = 300, record_paths: bool = False
+    checkpoint: str | Path,
+    maps: list[str],
+    episodes: int = 300,
+    record_paths: bool = False,
+    goal_distance: tuple[float, float] | None = None,
+    max_steps: int | str | None = None,
+    sensor: str | None = None,
+    progress: Callable[[str, int, int, int, int], None] | None = None,
 ) -> EvalReport:
-    """Greedy evaluation of ``checkpoint`` on the fixed test set of each map."""
+    """Greedy evaluation of ``checkpoint`` on the fixed test set of each map (``heldout``
+    stands for every held-out suite map; the report then adds a summary row per suite
+    family and one for the whole suite). Options (SPEC_NOTES.md): ``goal_distance`` (lo, hi)
+    m draws each map's set in that geodesic range (every map is checked before any is
+    evaluated), ``max_steps`` N or "auto", ``sensor`` a preset name. On maps with a side
+    over ``EVAL_SETTINGS.band_min_side`` m the report gives success by distance band.
+    ``progress(map, k, maps, done, episodes)`` is called as episodes end."""
     if episodes < 1:
         raise ValueError(f"--episodes must be >= 1, got {episodes}")
     data = load_checkpoint(checkpoint)  # CheckpointError (a ValueError) names the file and the reason
     model, _ = build_models(data)
     model.eval()
     config = data["train_config_obj"]
-    sim = config.sim
+    sim = evaluation_config(config.sim, max_steps, sensor)
     counters = data["counters"] if isinstance(data.get("counters"), dict) else {}
     report = EvalReport(
         checkpoint=str(checkpoint),
@@ -136,9 +294,41 @@ def evaluate_checkpoint(
         env_steps=int(counters.get("env_steps", 0)),
         updates=int(counters.get("updates", 0)),
         max_steps=sim.task.max_steps_eval,
+        step_cap_per_geodesic=sim.task.step_cap_per_geodesic,
+        sensor=sensor or "",
+        goal_distance=goal_distance,
     )
-    for name in maps:
-        result = evaluate(model, name, fixed_test_set(name, episodes, sim), sim, record_paths=record_paths)
+    names = heldout.expand(list(maps))
+    if goal_distance is not None:  # every map's range is checked before any evaluation runs
+        sets = [goal_distance_episodes(name, episodes, *goal_distance, sim) for name in names]
+    else:
+        sets = [fixed_test_set(name, episodes, sim) for name in names]
+    suite: dict[str, list[EvalResult]] = {}
+    for k, (name, test_set) in enumerate(zip(names, sets, strict=True)):
+        def step_progress(done: int, total: int, name: str = name, k: int = k) -> None:
+            if progress is not None:
+                progress(name, k, len(names), done, total)
+
+        result = evaluate(model, name, test_set, sim, record_paths=record_paths, progress=step_progress)
         report.rows.append({"map": name, **result.summary()})
         report.results.append(result)
+        if heldout.is_suite_name(name):
+            suite.setdefault(name.split("/", 1)[1].rsplit("_", 1)[0], []).append(result)
+        elif max(load_map_size(name)) > EVAL_SETTINGS.band_min_side:
+            report.bands += distance_bands(name, [result])
+    if suite:
+        everything = [r for group in suite.values() for r in group]
+        for family, group in suite.items():
+            label = f"{heldout.SUITE}/{family}* ({len(group)} maps)"
+            report.rows.append({"map": label, **merged(label, group).summary()})
+        label = f"{heldout.SUITE} ({len(everything)} maps)"
+        report.rows.append({"map": label, **merged(label, everything).summary()})
+        report.bands += distance_bands(label, everything)
     return report
+
+
+def load_map_size(name: str) -> tuple[float, float]:
+    """Width and height (m) of an evaluation map."""
+    from curinav_ros.core.maps import load_map
+
+    return load_map(map_source(name)).size_m
