@@ -10,7 +10,6 @@ simulated real scanner (``SENSOR_PRESETS``) are options of ``curinav evaluate``
 from __future__ import annotations
 
 import json
-import math
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -19,7 +18,7 @@ import numpy as np
 import torch
 
 from curinav_ros.core.config import SimConfig
-from curinav_ros.core.maps import MapError, load_map
+from curinav_ros.core.maps import MapError, OccupancyMap, load_map
 from curinav_ros.core.sim import NavSim, sampling_robot
 from curinav_ros.core.task import Episode, EpisodeSampler, spl
 from curinav_ros.learning.checkpoint import atomic_write_bytes
@@ -48,7 +47,7 @@ class EvalSettings:
 EVAL_SETTINGS = EvalSettings()
 
 
-def map_source(map_: str) -> str:
+def map_source(map_: str | OccupancyMap) -> str | OccupancyMap:
     """What ``load_map``/``NavSim`` take for an evaluation map name: a held-out suite map
     (``heldout/rooms_03``) is its YAML under maps/heldout/, anything else itself."""
     from curinav_ros.learning import heldout
@@ -161,11 +160,20 @@ class EvalResult:
 _GEODESIC_CACHE: dict[tuple, np.ndarray] = {}  # the evaluator reuses one validation set
 
 
+def stored_geodesics(map_: str | OccupancyMap, episodes: list[Episode]) -> np.ndarray | None:
+    """The held-out suite's stored geodesic distances of ``episodes`` (computed when the suite
+    was built by the same search as ``geodesic_distances``), or None: compute them."""
+    from curinav_ros.learning import heldout
+
+    if not heldout.is_suite_name(map_) or any(e.geodesic is None for e in episodes):
+        return None
+    return np.array([float(e.geodesic) for e in episodes])
+
+
 def geodesic_distances(sim: NavSim, episodes: list[Episode]) -> np.ndarray:
     """Geodesic start-goal distance (m) of each episode, by the grid search of the episode
     sampler (``EpisodeSampler.geodesic_distance``); the straight-line distance where the
-    search finds none. An episode that carries its distance (the held-out suite stores the
-    same search's result) keeps it. Cached per map, clearance and episode list."""
+    search finds none. Cached per map, clearance and episode list."""
     sampler = sim.sampler
     key = (
         sim.map.source,
@@ -178,11 +186,7 @@ def geodesic_distances(sim: NavSim, episodes: list[Episode]) -> np.ndarray:
     )
     cached = _GEODESIC_CACHE.get(key)
     if cached is None:
-        cached = np.array([
-            e.geodesic if e.geodesic is not None and math.isfinite(e.geodesic)
-            else sampler.geodesic_distance(e.x, e.y, e.goal_x, e.goal_y)
-            for e in episodes
-        ])
+        cached = np.array([sampler.geodesic_distance(e.x, e.y, e.goal_x, e.goal_y) for e in episodes])
         straight = np.array([np.hypot(e.goal_x - e.x, e.goal_y - e.y) for e in episodes])
         cached = np.where(np.isfinite(cached), cached, straight)
         if len(_GEODESIC_CACHE) >= 16:
@@ -198,11 +202,13 @@ def evaluate(
     sim_config: SimConfig,
     record_paths: bool = False,
     progress: Callable[[int, int], None] | None = None,
+    geodesic: np.ndarray | None = None,
 ) -> EvalResult:
     """Run every episode greedily to its end (goal, collision or the evaluation cap).
-    ``progress(done, total)`` is called after every step of the batch."""
+    ``progress(done, total)`` is called after every step of the batch. ``geodesic``: the
+    episodes' geodesic distances when already known (``stored_geodesics``), else computed."""
     with step_inference():
-        return _evaluate(model, map_, episodes, sim_config, record_paths, progress)
+        return _evaluate(model, map_, episodes, sim_config, record_paths, progress, geodesic)
 
 
 def _evaluate(
@@ -212,12 +218,13 @@ def _evaluate(
     sim_config: SimConfig,
     record_paths: bool,
     progress: Callable[[int, int], None] | None = None,
+    known_geodesic: np.ndarray | None = None,
 ) -> EvalResult:
     n = len(episodes)
     sim = NavSim(map_source(map_), num_robots=n, config=sim_config, max_steps=sim_config.task.max_steps_eval)
     if sim.randomized is not None:  # a simulated scanner's noise, the same for every policy
         sim.seed_robots([EVAL_SEED + i for i in range(n)])
-    geodesic = geodesic_distances(sim, episodes)
+    geodesic = geodesic_distances(sim, episodes) if known_geodesic is None else np.array(known_geodesic)
     if sim_config.task.step_cap_per_geodesic > 0:  # the cap scales with each episode's distance
         episodes = [replace(ep, geodesic=float(g)) for ep, g in zip(episodes, geodesic, strict=True)]
     for i, ep in enumerate(episodes):

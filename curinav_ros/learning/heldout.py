@@ -95,8 +95,9 @@ def grid_digest(grid: OccupancyMap) -> str:
     return h.hexdigest()
 
 
-def is_suite_name(name: str) -> bool:
-    return name == SUITE or name.startswith(SUITE + "/")
+def is_suite_name(name: object) -> bool:
+    """``heldout`` or ``heldout/<map>`` (anything else, e.g. a path or a map object: no)."""
+    return isinstance(name, str) and (name == SUITE or name.startswith(SUITE + "/"))
 
 
 def read_manifest(directory: Path | None = None) -> dict[str, Any]:

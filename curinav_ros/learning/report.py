@@ -29,6 +29,7 @@ from curinav_ros.learning.evaluation import (
     fixed_test_set,
     goal_distance_episodes,
     map_source,
+    stored_geodesics,
 )
 
 # Columns of the CSV (and keys of each JSON row), in order.
@@ -309,7 +310,10 @@ def evaluate_checkpoint(
             if progress is not None:
                 progress(name, k, len(names), done, total)
 
-        result = evaluate(model, name, test_set, sim, record_paths=record_paths, progress=step_progress)
+        result = evaluate(
+            model, name, test_set, sim, record_paths=record_paths, progress=step_progress,
+            geodesic=stored_geodesics(name, test_set),
+        )
         report.rows.append({"map": name, **result.summary()})
         report.results.append(result)
         if heldout.is_suite_name(name):
