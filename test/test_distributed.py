@@ -18,10 +18,12 @@ import time
 from pathlib import Path
 
 import pytest
+import torch
 from conftest import box, write_map
 
 from curinav_ros.learning.checkpoint import build_models, load_checkpoint
 from curinav_ros.learning.config import TrainConfig
+from curinav_ros.learning.distributed import read_workers_file
 from curinav_ros.learning.evaluation import evaluate, generate_episodes
 from curinav_ros.learning.trainer import PROGRESS_FIELDS, Trainer, build_shared
 
@@ -247,38 +249,41 @@ def test_workers_json_accounts_for_every_worker(two_node_run):
         assert w["rollouts"] > 0
 
 
-def test_distributed_run_resumes_locally_and_locally_run_resumes_distributed(two_node_run, tmp_path):
-    """Both ways: the distributed checkpoint continues on the local backend, and
-    that run continues on the distributed one (weights, Adam statistics, counters)."""
+def test_resume_across_backends_and_a_killed_worker_restarts_the_job(two_node_run, tmp_path):
+    """The two-node run continues on the local backend; that run continues on the
+    distributed one (--resume), where a worker is killed: torchrun restarts the
+    group (SIGTERM to the server, which saves), rank 0 resumes by itself, and the
+    job reaches its budget. Weights, Adam statistics and counters carry through."""
     src, _, _, _ = two_node_run
     out = tmp_path / "run"
     out.mkdir()
-    for name in ("checkpoint.pt", "progress.csv", "config.yaml"):
+    for name in ("progress.csv", "config.yaml", "workers.json"):
         (out / name).write_bytes((src / name).read_bytes())
-    before = load_checkpoint(out / "checkpoint.pt")["counters"]
-    local = Trainer(TrainConfig(), out, resume=True, total_env_steps=before["env_steps"] + 2_000)
+    # the same run, but training on past 100 % validation (the fixture's stopped there)
+    raw = torch.load(src / "checkpoint.pt", weights_only=True)
+    raw["train_config"]["run"]["stop_at_success"] = 1.01
+    torch.save(raw, out / "checkpoint.pt")
+    before = load_checkpoint(out / "checkpoint.pt")
+    local = Trainer(TrainConfig(), out, resume=True, total_env_steps=before["counters"]["env_steps"] + 1_000)
     assert local.config.variant == "distributed_test" and local.config.run.workers == 4
-    assert local.shared.total("updates") == before["updates"]
+    assert local.shared.total("updates") == before["counters"]["updates"]
     assert local.run(progress=False) == 0
     middle = load_checkpoint(out / "checkpoint.pt")
-    assert middle["counters"]["starts"] == before["starts"] + 1
-    node = Node(out, 29612, 1, 2, 0, ["--resume", "--steps", str(middle["counters"]["env_steps"] + 2_000)])
-    code, output = node.finish(timeout=180.0)
-    assert code == 0, output
-    after = load_checkpoint(out / "checkpoint.pt")
-    assert after["counters"]["starts"] == middle["counters"]["starts"] + 1
-    assert after["counters"]["env_steps"] >= middle["counters"]["env_steps"] + 2_000
-    assert after["train_config_obj"].run.workers == 1  # torchrun's one worker rank now
-    step = after["optim_actor_critic"]["state"][0]["step"]
-    assert step > middle["optim_actor_critic"]["state"][0]["step"]  # the same Adam, stepped on
+    assert middle["counters"]["starts"] == before["counters"]["starts"] + 1
+    adam_steps = [float(c["optim_actor_critic"]["state"][0]["step"]) for c in (before, middle)]
+    assert adam_steps[1] > adam_steps[0]
 
-
-def test_killed_worker_restarts_the_job_which_finishes(box_map, tmp_path):
-    out = tmp_path / "run"
-    cfg = write_config(tmp_path / "cfg.yaml", box_map, steps=30_000, robots=2, checkpoint_s=2.0)
-    node = Node(out, 29613, 1, 3, 0, ["--config", str(cfg)], max_restarts=1)
+    budget = int(middle["counters"]["env_steps"]) + 40_000
+    node = Node(out, 29613, 1, 3, 0, ["--resume", "--steps", str(budget)], max_restarts=1)
     try:
-        wait_for("the first evaluation", lambda: len(rows(out)) >= 1, [node])
+
+        def registered() -> bool:  # rank 2 said hello to the server
+            pid = node.ranks().get(2)
+            worker = read_workers_file(out).get("workers", {}).get("2", {})
+            return pid is not None and worker.get("pid") == pid
+
+        wait_for("worker rank 2 to start", registered, [node])
+        time.sleep(2.0)  # training
         victim = node.ranks()[2]
         os.kill(victim, signal.SIGKILL)
         code, output = node.finish(timeout=240.0)
@@ -286,41 +291,31 @@ def test_killed_worker_restarts_the_job_which_finishes(box_map, tmp_path):
         node.kill()
     assert code == 0, output
     log = (out / "run.log").read_text()
-    assert "torchrun restarted the job" in log, log
-    assert "interrupted by SIGTERM" in log  # torchrun stopped the server, which saved
-    data = load_checkpoint(out / "checkpoint.pt")["counters"]
-    assert data["starts"] == 2 and data["env_steps"] >= 30_000
+    assert "interrupted by SIGTERM" in log.split("torchrun restarted the job")[0], log  # saved first
+    after = load_checkpoint(out / "checkpoint.pt")
+    assert after["counters"]["starts"] == middle["counters"]["starts"] + 2
+    assert after["counters"]["env_steps"] >= budget
+    assert after["train_config_obj"].run.workers == 2  # torchrun's worker ranks now
+    assert float(after["optim_actor_critic"]["state"][0]["step"]) > adam_steps[1]
     workers = json.loads((out / "workers.json").read_text())["workers"]
-    assert {r: w["restarts"] for r, w in workers.items()} == {"1": 1, "2": 1}
+    # ranks 1, 2: this job's two starts after the two-node start; 3, 4: the two-node start only
+    assert {r: w["restarts"] for r, w in workers.items()} == {"1": 2, "2": 2, "3": 0, "4": 0}
     assert workers["2"]["pid"] != victim
 
 
-def test_sigterm_saves_and_a_dead_server_ends_the_other_machines_workers(box_map, tmp_path):
-    """SIGTERM to the server machine's torchrun: rank 0 saves and exits cleanly.
-    Then, in a second job, the server is SIGKILLed: the workers on the other
-    machine, whom nobody signals, end within seconds and say why."""
+def test_a_dead_server_ends_the_other_machines_workers(box_map, tmp_path):
+    """The server is SIGKILLed: the workers on the other machine, whom nobody
+    signals, end within seconds and say why."""
     out = tmp_path / "run"
-    cfg = write_config(tmp_path / "cfg.yaml", box_map, steps=10**9, robots=2)
-    node = Node(out, 29614, 1, 2, 0, ["--config", str(cfg)])
+    args = ["--config", str(write_config(tmp_path / "cfg.yaml", box_map, steps=10**9, robots=2))]
+    nodes = [Node(out, 29615, 2, 1, 0, args), Node(out, 29615, 2, 2, 1, args)]
     try:
-        wait_for("the first evaluation", lambda: len(rows(out)) >= 1, [node])
-        node.proc.send_signal(signal.SIGTERM)
-        node.finish()
-    finally:
-        node.kill()
-    assert "interrupted by SIGTERM" in (out / "run.log").read_text()
-    assert load_checkpoint(out / "checkpoint.pt")["counters"]["env_steps"] > 0
-
-    evaluated = len(rows(out))
-    nodes = [Node(out, 29615, 2, 1, 0, ["--resume"]), Node(out, 29615, 2, 2, 1, ["--resume"])]
-    try:
-        wait_for("the resumed run's evaluation", lambda: len(rows(out)) > evaluated, nodes)
+        wait_for("the first evaluation", lambda: len(rows(out)) >= 1, nodes)
         workers = nodes[1].ranks()
         assert sorted(workers) == [1, 2]
         os.kill(nodes[0].ranks()[0], signal.SIGKILL)
         t0 = time.monotonic()
-        while any(Path(f"/proc/{pid}").exists() and pid in descendants(nodes[1].proc.pid)
-                  for pid in workers.values()):  # fmt: skip
+        while any(pid in descendants(nodes[1].proc.pid) for pid in workers.values()):
             assert time.monotonic() - t0 < 20.0, "the workers outlived the server"
             time.sleep(0.1)
         code, output = nodes[1].finish()
@@ -365,15 +360,14 @@ def test_outside_torchrun_the_backend_says_how_to_start_it(tmp_path, capsys, mon
         rpc_options(env, DistributedConfig(), threads=2)
 
 
-def test_bench_train_distributed_measures_workers_and_server(tmp_path):
-    """`curinav bench train --backend distributed` smoke run: a real job of
-    each kind, tiny durations, no timing assertions."""
-    from curinav_ros.bench.distributed_bench import bench_distributed_setting, bench_server_capacity
+def test_bench_server_capacity_with_synthetic_workers():
+    """`curinav bench train --backend distributed`, its server-capacity part: a
+    real job (the rollout part runs the same job with real workers), tiny
+    durations, no timing assertions."""
+    from curinav_ros.bench.distributed_bench import bench_server_capacity
     from curinav_ros.resources import config_dir
 
     config = config_dir() / "train" / "icm_entropy_fast.yaml"
-    rate = bench_distributed_setting(config, workers=1, robots_per_worker=2, seconds=0.5, warmup_s=0.0)
-    assert (rate.workers, rate.robots_per_worker) == (1, 2)
-    assert rate.env_steps == rate.updates * 2 * TrainConfig.from_yaml(config).a3c.rollout_steps > 0
     capacity = bench_server_capacity(config, workers=2, seconds=0.5, warmup_s=0.0)
-    assert capacity.workers == 2 and capacity.env_steps == 0 and capacity.updates_per_s > 0
+    assert capacity.workers == 2 and capacity.env_steps == 0
+    assert capacity.updates > 0 and capacity.updates_per_s > 0
