@@ -118,6 +118,7 @@ class _Plan:
     fallback: np.ndarray  # per target beam: source index covering it when its window is empty, or -1
     covered: np.ndarray  # bool per target beam: inside the scanner's field
     field_deg: float  # the scanner's field of view
+    identity: bool = False  # reading j is target beam j's only reading (the model's own beams)
 
 
 class ScanAdapter:
@@ -192,7 +193,14 @@ class ScanAdapter:
         covered = has_window | (fallback >= 0)
         field_deg = 360.0 if full_circle else math.degrees(abs(inc) * (g.num_readings - 1))
         window_targets, window_starts = np.unique(src_target, return_index=True)
-        return _Plan(g, src_index, src_target, window_targets, window_starts, fallback, covered, field_deg)
+        every = np.arange(n_target)
+        identity = g.num_readings == n_target and all(
+            a.shape == every.shape and np.array_equal(a, every)
+            for a in (src_index, src_target, window_targets, window_starts)
+        )
+        return _Plan(
+            g, src_index, src_target, window_targets, window_starts, fallback, covered, field_deg, identity
+        )
 
     # -- adaptation -----------------------------------------------------------
     def reset_memory(self) -> None:
@@ -267,11 +275,14 @@ class ScanAdapter:
         # Min-pooling; unknown readings are +inf here (every real +inf already became max_range),
         # so a window whose readings are all unknown stays +inf = unknown.
         values[~known] = np.inf
-        out = np.full((rows, n_target), np.inf)
-        if plan.src_index.size:
-            out[:, plan.window_targets] = np.minimum.reduceat(
-                values[:, plan.src_index], plan.window_starts, axis=1
-            )
+        if plan.identity:  # the model's own beams: each window is its one reading
+            out = values
+        else:
+            out = np.full((rows, n_target), np.inf)
+            if plan.src_index.size:
+                out[:, plan.window_targets] = np.minimum.reduceat(
+                    values[:, plan.src_index], plan.window_starts, axis=1
+                )
         fb = plan.fallback
         use_fb = (fb >= 0) & np.isinf(out)
         if use_fb.any():
