@@ -28,6 +28,11 @@
 #     evaluator scores, and best.pt keeps, a moving average of the weights
 #     (weight_average.py), which swings far less between evaluations than the
 #     live weights do at lr 1e-3.
+#   network.feature_norm true (paper: no normalization layer): a LayerNorm on the
+#     trunk's 16 features before the LSTM. Without it some seeds stalled at 0-20 %
+#     validation for 14 M env steps: the LSTM's gates had saturated (its output
+#     varied by 1e-7 over 512 map1 states), so policy and value ignored the laser
+#     and got no gradient; with it the same seed passed 90 % at 11 M env steps.
 #   run.eval_episodes 400 every 20 s: a finer and less noisy validation curve for
 #     picking best.pt (100 episodes once let a 97 % validation pick a model that
 #     scored 90 % on the test set; with 200, a 99.0 % validation picked one that
@@ -36,6 +41,7 @@ variant: icm_entropy_fast
 network:
   use_lstm: true
   laser_gain: 1.0
+  feature_norm: true
 a3c:
   lr: 1.0e-3
   betas: [0.9, 0.999]
