@@ -132,7 +132,7 @@ class EvalReport:
         if self.bands:
             text += (
                 "\nSuccess by geodesic start-goal distance (maps with a side over "
-                f"{EVAL_SETTINGS.band_min_side:g} m):\n\n"
+                f"{EVAL_SETTINGS.band_min_side:g} m; a held-out suite over all its maps):\n\n"
                 "| Map | Distance (m) | Episodes | Success (%) | Collision (%) | Timeout (%) |\n"
                 "|---|---|---:|---:|---:|---:|\n"
             )
