@@ -45,8 +45,8 @@ ELU_SATURATED_BELOW = -3.0
 GATE_SATURATED_ABOVE = 5.0
 # The LSTM is "saturated" when h varies less than this over the start states.
 # Measured on map1 (512 start states): 1.5e-7 in the stalled seed-4 run, 0.28-0.31
-# in healthy runs; an untrained network (PyTorch init) gives ~0.03-0.1. 1e-3 is far
-# from both: no healthy or fresh network comes near it, a stalled one is 4 orders below.
+# in healthy runs (the bundled policy: 0.295), an untrained one (PyTorch init, seed 0)
+# 0.035. 1e-3 is over 30x below any of those and 4 orders above the stalled run.
 H_STD_SATURATED_BELOW = 1e-3
 
 # PyTorch's LSTMCell stacks its gates as (input, forget, cell, output) in weight_ih/weight_hh.
