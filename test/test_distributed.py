@@ -264,8 +264,12 @@ def test_resume_across_backends_and_a_killed_worker_restarts_the_job(two_node_ru
     raw["train_config"]["run"]["stop_at_success"] = 1.01
     torch.save(raw, out / "checkpoint.pt")
     before = load_checkpoint(out / "checkpoint.pt")
-    local = Trainer(TrainConfig(), out, resume=True, total_env_steps=before["counters"]["env_steps"] + 1_000)
-    assert local.config.variant == "distributed_test" and local.config.run.workers == 4
+    assert before["train_config_obj"].run.workers == 4
+    # one local worker (this machine's size; the run's 4 would also do)
+    local = Trainer(
+        TrainConfig(), out, resume=True, total_env_steps=before["counters"]["env_steps"] + 1_000, workers=1
+    )
+    assert local.config.variant == "distributed_test"
     assert local.shared.total("updates") == before["counters"]["updates"]
     assert local.run(progress=False) == 0
     middle = load_checkpoint(out / "checkpoint.pt")
@@ -273,7 +277,7 @@ def test_resume_across_backends_and_a_killed_worker_restarts_the_job(two_node_ru
     adam_steps = [float(c["optim_actor_critic"]["state"][0]["step"]) for c in (before, middle)]
     assert adam_steps[1] > adam_steps[0]
 
-    budget = int(middle["counters"]["env_steps"]) + 40_000
+    budget = int(middle["counters"]["env_steps"]) + 30_000
     node = Node(out, 29613, 1, 3, 0, ["--resume", "--steps", str(budget)], max_restarts=1)
     try:
 

@@ -34,6 +34,7 @@ import os
 import socket
 import threading
 import time
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 from datetime import timedelta
@@ -375,7 +376,10 @@ def init_rpc(name: str, env: TorchrunEnv, settings: DistributedConfig) -> None:
     """Join the RPC group (blocks until every rank has)."""
     threads = settings.server_threads if env.rank == 0 else 2
     options = rpc_options(env, settings, threads, init_method=_rpc_init_method(env, settings))
-    rpc.init_rpc(name, rank=env.rank, world_size=env.world_size, rpc_backend_options=options)
+    with warnings.catch_warnings():
+        # torch's own RPC start-up uses a deprecated process-group call and says so on every rank
+        warnings.filterwarnings("ignore", message="You are using a Backend", category=UserWarning)
+        rpc.init_rpc(name, rank=env.rank, world_size=env.world_size, rpc_backend_options=options)
 
 
 _RPC_STORE_KEY = "curinav/rpc_store"  # "generation:port" of this start's RPC rendezvous store
