@@ -12,6 +12,7 @@ a3c:
   lr_drop_at_success: 0.0
   lr_drop_factor: 0.3
   lr_final_fraction: 0.1
+  normalize_advantages: false
   rollout_steps: 10
   value_coef: 0.5
 curriculum:
@@ -27,8 +28,12 @@ icm:
   lambda_i: 1.0
   lr: 0.001
 network:
+  feature_norm: true
+  init: torch
+  input_normalization: scale
   laser_gain: 1.0
   use_lstm: true
+  zscore_stats: map1
 run:
   checkpoint_interval_s: 120.0
   eval_average_halflife_updates: 500.0
@@ -53,6 +58,40 @@ sim:
   observation:
     goal_distance_scale: 1.0
     goal_encoding: linear
+  randomization:
+    angle_offset_deg:
+    - -2.0
+    - 2.0
+    drop_rate:
+    - 0.0
+    - 0.05
+    enabled: false
+    forward_noise:
+    - 0.0
+    - 0.1
+    laser_max_range:
+    - 3.5
+    - 12.0
+    range_noise:
+    - 0.0
+    - 0.015
+    range_noise_rel:
+    - 0.0
+    - 0.02
+    robot_radius:
+    - 0.09
+    - 0.12
+    scanner:
+      below_min_is_obstacle: true
+      dropout: nan
+      fov_deg: 0.0
+      max_hold_scans: 5
+      no_return: inf
+      num_readings: 0
+      range_min: 0.0
+    turn_noise:
+    - 0.0
+    - 0.1
   reward:
     lambda_g: 0.15
     lambda_p: 1.0
