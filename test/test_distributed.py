@@ -202,13 +202,21 @@ def two_node_run(box_map, tmp_path_factory):
     nodes = [Node(out, 29611, 2, 3, 0, args), Node(out, 29611, 2, 2, 1, args)]
     sockets: list[str] = []
     ranks: dict[int, int] = {}
+
+    def sample() -> None:  # the live ranks and every process's sockets
+        nonlocal ranks
+        ranks = {**ranks, **nodes[0].ranks(), **nodes[1].ranks()}
+        pids = {n.proc.pid for n in nodes} | {p for n in nodes for p in descendants(n.proc.pid)}
+        sockets.extend(off_loopback_sockets(pids))
+
     try:
-        wait_for("the first evaluation", lambda: len(rows(out)) >= 1, nodes)
-        for _ in range(3):  # while training: every process's sockets
-            ranks = {**nodes[0].ranks(), **nodes[1].ranks()}
-            pids = {n.proc.pid for n in nodes} | {p for n in nodes for p in descendants(n.proc.pid)}
-            sockets += off_loopback_sockets(pids)
-            time.sleep(1.0)
+        # sampled from the start: a fast run may reach 100 % at its first evaluation and end
+        wait_for("every rank and the first evaluation",
+                 lambda: sample() or (len(ranks) == 5 and len(rows(out)) >= 1), nodes)
+        for _ in range(2):  # and while training goes on
+            if all(n.proc.poll() is None for n in nodes):
+                sample()
+                time.sleep(1.0)
         results = [node.finish(timeout=240.0) for node in nodes]
     finally:
         for node in nodes:
@@ -375,3 +383,65 @@ def test_bench_server_capacity_with_synthetic_workers():
     capacity = bench_server_capacity(config, workers=2, seconds=0.5, warmup_s=0.0)
     assert capacity.workers == 2 and capacity.env_steps == 0
     assert capacity.updates > 0 and capacity.updates_per_s > 0
+
+
+class _FakeFuture:
+    def __init__(self, log: list, name: str, fn, args) -> None:
+        self.log, self.name, self.fn, self.args = log, name, fn, args
+
+    def wait(self):
+        self.log.append(("answered", self.name))
+        return self.fn(*self.args)
+
+
+def _remote_store(monkeypatch, overlap: bool):
+    """A RemoteStore whose RPC is a fake server in this process: the hello
+    answers zeros, the k-th push answers weights all equal to k."""
+    from curinav_ros.learning import distributed as dist
+    from curinav_ros.learning.networks import ActorCritic, NetworkSpec
+    from curinav_ros.learning.processes import StopRequest
+
+    log: list = []
+    model = ActorCritic(NetworkSpec())
+    pushes = []
+
+    def hello(rank, host, pid):
+        zeros = [torch.zeros_like(p) for p in model.parameters()]
+        return {"config": TrainConfig(), "seed": 1, "actor_critic_spec": model.spec, "icm_spec": None,
+                "actor_critic": zeros, "icm": None}
+
+    def push(rank, grads, counts, final):
+        pushes.append(final)
+        k = float(len(pushes))
+        return (None if final else ([torch.full_like(p, k) for p in model.parameters()], None)), dist.RUNNING
+
+    fakes = {"_hello": hello, "_push": push}
+
+    def rpc_async(to, fn, args, timeout):
+        log.append(("sent", fn.__name__))
+        return _FakeFuture(log, fn.__name__, fakes[fn.__name__], args)
+
+    monkeypatch.setattr(dist.rpc, "rpc_async", rpc_async)
+    settings = dist.DistributedConfig(overlap_exchange=overlap)
+    return dist.RemoteStore(1, settings, StopRequest()), ActorCritic(NetworkSpec()), log, pushes
+
+
+@pytest.mark.parametrize("overlap", [True, False])
+def test_the_worker_overlaps_its_exchange_with_the_next_rollout(monkeypatch, overlap):
+    store, local, log, pushes = _remote_store(monkeypatch, overlap)
+    grads = [torch.ones_like(p) for p in local.parameters()]
+    weight = lambda: float(next(local.parameters()).detach().flatten()[0])  # noqa: E731
+    log.clear()
+    store.apply_gradients("actor_critic", grads)
+    store.pull(local, None)  # update 1 sent
+    if overlap:
+        # not waited for: the next rollout runs on the weights held before it (the hello's)
+        assert log == [("sent", "_push")] and weight() == 0.0
+    else:
+        assert log == [("sent", "_push"), ("answered", "_push")] and weight() == 1.0
+    store.apply_gradients("actor_critic", grads)
+    store.pull(local, None)  # update 2 sent; with overlap, update 1's answer is loaded first
+    assert weight() == (1.0 if overlap else 2.0)
+    store.close()  # any exchange in flight is answered before the final one
+    assert pushes == [False, False, True]
+    assert log[-2:] == [("sent", "_push"), ("answered", "_push")] and store.in_flight is None

@@ -77,6 +77,11 @@ class DistributedConfig:
     # RPC handler threads of the server (the applications themselves are
     # serialised by one lock; more threads let transfers overlap them).
     server_threads: int = 8
+    # A worker sends each update without waiting and collects its next rollout
+    # with the weights of its previous exchange (one update older), so the
+    # round trip overlaps the simulation; False: wait for the fresh weights
+    # before every rollout.
+    overlap_exchange: bool = True
 
 
 class DistributedError(RuntimeError):
@@ -436,7 +441,9 @@ class RemoteStore:
     def __init__(self, rank: int, settings: DistributedConfig, stop: StopRequest) -> None:
         self.rank = rank
         self.timeout = settings.rpc_timeout_s
+        self.overlap = settings.overlap_exchange
         self.stop = stop
+        self.in_flight: Any = None  # the future of an exchange sent without waiting
         reply = self._call(_hello, rank, socket.gethostname(), os.getpid())
         self.config: TrainConfig = reply["config"]
         self.seed: int = reply["seed"]
@@ -450,13 +457,25 @@ class RemoteStore:
         self.stop_code = RUNNING
 
     def _call(self, fn, *args) -> Any:
+        return self._wait(self._send(fn, *args))
+
+    def _send(self, fn, *args) -> Any:
         try:
-            return rpc.rpc_sync(SERVER, fn, args=args, timeout=self.timeout)
+            return rpc.rpc_async(SERVER, fn, args=args, timeout=self.timeout)
         except RuntimeError as exc:
-            first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-            raise ServerGone(
-                f"lost the parameter server (rank 0, {os.environ.get('MASTER_ADDR', '?')}): {first}"
-            ) from None
+            raise self._gone(exc) from None
+
+    def _wait(self, future: Any) -> Any:
+        try:
+            return future.wait()
+        except RuntimeError as exc:
+            raise self._gone(exc) from None
+
+    @staticmethod
+    def _gone(exc: RuntimeError) -> ServerGone:
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        where = os.environ.get("MASTER_ADDR", "?")
+        return ServerGone(f"lost the parameter server (rank 0, {where}): {first}")
 
     def _load(self, actor_critic: list[torch.Tensor], icm: list[torch.Tensor] | None) -> None:
         with torch.no_grad():
@@ -477,23 +496,33 @@ class RemoteStore:
         self.pending[part] = [None if g is None else g.detach() for g in grads]
 
     def pull(self, actor_critic: ActorCritic, icm: ICM | None) -> None:
+        self._receive()  # the previous exchange's weights, if one is in flight
         if self.pending:
-            self._exchange(final=False)
+            self._exchange(final=False, wait=not self.overlap)
         actor_critic.load_state_dict(self.actor_critic.state_dict())
         if icm is not None and self.icm is not None:
             icm.load_state_dict(self.icm.state_dict())
 
-    def _exchange(self, final: bool) -> None:
+    def _exchange(self, final: bool, wait: bool = True) -> None:
         row = self.counts[0]
         delta = row - self._sent
         self._sent = row.clone()
-        weights, self.stop_code = self._call(_push, self.rank, self.pending, delta, final)
+        self.in_flight = self._send(_push, self.rank, self.pending, delta, final)
         self.pending = {}
+        if wait:
+            self._receive()
+
+    def _receive(self) -> None:
+        if self.in_flight is None:
+            return
+        future, self.in_flight = self.in_flight, None
+        weights, self.stop_code = self._wait(future)
         if weights is not None:
             self._load(*weights)
 
     def close(self) -> None:
         """The last update and counts (the server waits for them before its final save)."""
+        self._receive()
         self._exchange(final=True)
 
 
