@@ -62,7 +62,8 @@ _C = {name: i for i, name in enumerate(COUNTS)}
 
 @dataclass(frozen=True)
 class DistributedConfig:
-    """How the processes talk (not the method: no effect on what is learned)."""
+    """How the processes talk. Only overlap_exchange touches what is learned:
+    with it a rollout's weights are one update older (A3C's usual staleness)."""
 
     # A worker whose call to the server is unanswered this long stops (the
     # server hung, or its machine is gone without closing the connection).
