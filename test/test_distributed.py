@@ -27,7 +27,8 @@ from curinav_ros.learning.distributed import read_workers_file
 from curinav_ros.learning.evaluation import evaluate, generate_episodes
 from curinav_ros.learning.trainer import PROGRESS_FIELDS, Trainer, build_shared
 
-TORCHRUN = str(Path(sys.executable).parent / "torchrun")
+# torchrun without its DNS lookup of this host (curinav_ros/learning/torchrun.py)
+TORCHRUN = [sys.executable, "-m", "curinav_ros.learning.torchrun"]
 ENDED_WITHIN_S = 60.0
 # Loopback only (SPEC: networking); the rendezvous ports of this file's jobs.
 ENV = {"TP_SOCKET_IFNAME": "lo", "GLOO_SOCKET_IFNAME": "lo", "OMP_NUM_THREADS": "1"}
@@ -76,7 +77,7 @@ class Node:
     ) -> None:
         # c10d orders the nodes by --local-addr: the first node holds rank 0, the server.
         cmd = [
-            TORCHRUN, "--nnodes", str(nnodes), "--nproc-per-node", str(nproc), "--node-rank", str(node_rank),
+            *TORCHRUN, "--nnodes", str(nnodes), "--nproc-per-node", str(nproc), "--node-rank", str(node_rank),
             "--rdzv-backend", "c10d", "--rdzv-endpoint", f"127.0.0.1:{port}", "--rdzv-id", f"test{port}",
             "--rdzv-conf", f"is_host={int(node_rank == 0)}", "--local-addr", f"127.0.0.{node_rank + 1}",
             "--max-restarts", str(max_restarts), "--monitor-interval", "0.5",
@@ -445,3 +446,39 @@ def test_the_worker_overlaps_its_exchange_with_the_next_rollout(monkeypatch, ove
     store.close()  # any exchange in flight is answered before the final one
     assert pushes == [False, False, True]
     assert log[-2:] == [("sent", "_push"), ("answered", "_push")] and store.in_flight is None
+
+
+def test_the_launcher_names_this_machine_by_local_addr_without_dns(monkeypatch):
+    """torchrun's agent writes socket.getfqdn() into its status events (a DNS
+    query where /etc/hosts has no reverse entry); under curinav_ros.learning.torchrun
+    it gets --local-addr, and other names still go to the real lookup."""
+    import socket
+
+    import torch.distributed.run
+    from torch.distributed.elastic.agent.server import api
+
+    from curinav_ros.learning import torchrun
+
+    asked: list[str] = []
+    monkeypatch.setattr(socket, "getfqdn", lambda name="": asked.append(name) or "resolved.example")
+    seen = {}
+
+    def fake_torchrun_main(args):
+        seen["args"] = args
+        seen["agent_host"] = api._get_fq_hostname()  # what the status events record
+        seen["default"] = socket.getfqdn()
+        seen["other"] = socket.getfqdn("other.example")
+
+    monkeypatch.setattr(torch.distributed.run, "main", fake_torchrun_main)
+    args = ["--nnodes", "1", "--local-addr", "127.0.0.7", "-m", "curinav_ros.cli.main", "train"]
+    args += ["--local-addr", "x"]  # the script's own argument, not torchrun's
+    torchrun.main(args)
+    assert seen["args"] == args and seen["agent_host"] == seen["default"] == "127.0.0.7"
+    assert seen["other"] == "resolved.example"
+    assert asked == ["other.example"]
+    assert torchrun.local_addr_from_args(["--nnodes", "2", "--local_addr=10.0.0.3", "s.py"]) == "10.0.0.3"
+    assert torchrun.local_addr_from_args(["--nnodes", "1", "s.py"]) is None
+    # without --local-addr: the kernel's host name, still no lookup
+    monkeypatch.setattr(socket, "getfqdn", lambda name="": asked.append(name) or "resolved.example")
+    torchrun.main(["--nnodes", "1", "s.py"])
+    assert seen["agent_host"] == socket.gethostname() and asked == ["other.example", "other.example"]

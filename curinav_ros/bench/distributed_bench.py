@@ -43,7 +43,8 @@ from curinav_ros.learning.distributed import (
 from curinav_ros.learning.processes import StopRequest
 from curinav_ros.learning.trainer import build_shared
 
-TORCHRUN = str(Path(sys.executable).parent / "torchrun")
+# torchrun without its DNS lookup of this host (curinav_ros/learning/torchrun.py)
+TORCHRUN = [sys.executable, "-m", "curinav_ros.learning.torchrun"]
 # Loopback on this machine (SPEC: networking); one torch thread per process.
 LOOPBACK_ENV = {"TP_SOCKET_IFNAME": "lo", "GLOO_SOCKET_IFNAME": "lo", "OMP_NUM_THREADS": "1"}
 
@@ -74,7 +75,7 @@ def _run_job(workers: int, args: list[str], timeout_s: float) -> DistributedRate
     with tempfile.TemporaryDirectory(prefix="curinav-bench-") as tmp:
         result = Path(tmp) / "result.json"
         cmd = [
-            TORCHRUN, "--nnodes", "1", "--nproc-per-node", str(workers + 1),
+            *TORCHRUN, "--nnodes", "1", "--nproc-per-node", str(workers + 1),
             "--rdzv-backend", "c10d", "--rdzv-endpoint", f"127.0.0.1:{_free_port()}",
             "--local-addr", "127.0.0.1", "--max-restarts", "0",
             "-m", "curinav_ros.bench.distributed_bench", *args, "--result", str(result),
