@@ -87,6 +87,11 @@ def data_files() -> list[tuple[str, list[str]]]:
             sorted(glob("maps/heldout/*.yaml") + glob("maps/heldout/*.pgm") + glob("maps/heldout/*.json")),
         ),
         (f"share/{PACKAGE}/maps/heldout/episodes", sorted(glob("maps/heldout/episodes/*.json"))),
+        # generated maps the generalist's training validates on (run.validation_maps)
+        (
+            f"share/{PACKAGE}/maps/validation",
+            sorted(glob("maps/validation/*.yaml") + glob("maps/validation/*.pgm")),
+        ),
     ]
     for sub in sorted({p.rsplit("/", 1)[0] for p in glob("config/**/*.yaml", recursive=True)}):
         files.append((f"share/{PACKAGE}/{sub}", sorted(glob(f"{sub}/*.yaml"))))

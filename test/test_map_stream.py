@@ -216,3 +216,32 @@ def test_a_switch_keeps_the_curriculum_range(tmp_path: Path) -> None:
         worker.train_once()
     assert worker.map_index >= 1 and worker.sim.sampler.goal_distance_range == (0.5, 1.0)
     assert SimConfig() == TrainConfig().sim
+
+
+def test_validation_maps_split_the_evaluators_episodes(box_yaml: str) -> None:
+    """run.validation_maps: bundled names (also FOLDER/NAME under maps/) and YAML paths,
+    run.eval_episodes split over them in order; empty = run.map alone."""
+    from curinav_ros.core.maps import MapError, resolve_map_path
+    from curinav_ros.learning.trainer import validation_sets
+    from curinav_ros.resources import maps_dir
+
+    assert resolve_map_path("validation/hall") == maps_dir() / "validation" / "hall.yaml"
+    for bad in ("../maps/map1", "validation/nowhere", "/validation/hall"):
+        with pytest.raises(MapError, match="unknown map"):
+            resolve_map_path(bad)
+    cfg = TrainConfig.from_dict(
+        {"run": {"eval_episodes": 7, "validation_maps": [box_yaml, "validation/rooms", "map1"]}}
+    )
+    cfg.validate("t.yaml")
+    sets = validation_sets(cfg)
+    assert [(m, len(e)) for m, e in sets] == [(box_yaml, 3), ("validation/rooms", 2), ("map1", 2)]
+    box_map = NavSim(box_yaml).map
+    (ox, oy), (w, h) = box_map.origin, box_map.size_m
+    assert all(ox < e.x < ox + w and oy < e.y < oy + h for e in sets[0][1])  # drawn on their own map
+    assert [(m, len(e)) for m, e in validation_sets(TrainConfig())] == [("map1", 100)]
+    with pytest.raises(ConfigError, match=r"run\.validation_maps\[1\]: unknown map 'nowhere'"):
+        TrainConfig.from_dict({"run": {"validation_maps": ["map1", "nowhere"]}}).validate("t.yaml")
+    with pytest.raises(ConfigError, match=r"run\.validation_maps: expected a list of map names"):
+        TrainConfig.from_dict({"run": {"validation_maps": "map1"}})
+    with pytest.raises(ConfigError, match=r"run\.eval_episodes \(at least one per validation map, 2\)"):
+        TrainConfig.from_dict({"run": {"eval_episodes": 1, "validation_maps": ["map1", "map2"]}}).validate()

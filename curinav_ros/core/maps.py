@@ -66,8 +66,16 @@ def resolve_map_path(name_or_path: str | Path) -> Path:
     path = Path(text).expanduser()
     if path.is_file():
         return path
+    # A bundled map in a folder of maps/ by its relative name: validation/rooms, heldout/hall_03.
+    nested = Path(text)
+    if not nested.is_absolute() and ".." not in nested.parts and nested.suffix == "":
+        candidate = maps_dir() / f"{text}.yaml"
+        if candidate.is_file():
+            return candidate
     known = ", ".join(bundled_map_names()) or "(none found)"
-    raise MapError(f"unknown map '{text}': not a bundled map ({known}) and no such file")
+    raise MapError(
+        f"unknown map '{text}': not a bundled map ({known}, or FOLDER/NAME under maps/) and no such file"
+    )
 
 
 def load_map(name_or_path: str | Path) -> OccupancyMap:

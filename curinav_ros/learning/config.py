@@ -14,6 +14,15 @@ from curinav_ros.learning.networks import INIT_SCHEMES
 from curinav_ros.learning.normalization import zscore_stats_for
 
 
+def parse_name_list(value: Any, where: str) -> tuple[str, ...]:
+    """A list of map names or YAML paths (``where`` names it in errors)."""
+    if value is None:
+        return ()
+    if not isinstance(value, (list, tuple)) or not all(isinstance(v, str) and v for v in value):
+        raise ConfigError(f"{where}: expected a list of map names or YAML paths, got {value!r}")
+    return tuple(value)
+
+
 @dataclass(frozen=True)
 class A3CConfig:
     lr: float = 1e-4
@@ -104,6 +113,10 @@ class RunConfig:
     map_switch_episodes: int = 200
     # Build the next map in a background thread while the current one trains.
     map_prefetch: bool = True
+    # Maps the evaluator validates on (bundled names such as map1 or
+    # validation/hall, or map_server YAML paths), run.eval_episodes split evenly
+    # over them, the summary over all their episodes; empty = run.map alone.
+    validation_maps: tuple[str, ...] = field(default=(), metadata={"parse": parse_name_list})
 
 
 @dataclass(frozen=True)
@@ -164,6 +177,11 @@ class TrainConfig:
                 self.run.eval_average_halflife_updates,
             ),
             (self.run.map_switch_episodes >= 1, "run.map_switch_episodes", self.run.map_switch_episodes),
+            (
+                self.run.eval_episodes >= len(self.run.validation_maps),
+                f"run.eval_episodes (at least one per validation map, {len(self.run.validation_maps)})",
+                self.run.eval_episodes,
+            ),
         ]
         cur = self.curriculum
         if cur.enabled:
@@ -188,3 +206,8 @@ class TrainConfig:
                     resolve_map_path(entry)
                 except MapError as exc:
                     raise ConfigError(f"{where}: run.maps[{i}]: {exc}") from None
+        for i, entry in enumerate(self.run.validation_maps):
+            try:
+                resolve_map_path(entry)
+            except MapError as exc:
+                raise ConfigError(f"{where}: run.validation_maps[{i}]: {exc}") from None

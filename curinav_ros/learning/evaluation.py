@@ -157,6 +157,17 @@ class EvalResult:
         }
 
 
+def merged(name: str, results: list[EvalResult]) -> EvalResult:
+    """The episodes of several results as one (a suite's summary row)."""
+    return EvalResult(
+        map=name,
+        **{
+            k: np.concatenate([getattr(r, k) for r in results])
+            for k in ("success", "collision", "timeout", "steps", "total_reward", "path_length", "geodesic")
+        },
+    )
+
+
 _GEODESIC_CACHE: dict[tuple, np.ndarray] = {}  # the evaluator reuses one validation set
 
 

@@ -29,6 +29,7 @@ from curinav_ros.learning.evaluation import (
     fixed_test_set,
     goal_distance_episodes,
     map_source,
+    merged,
     stored_geodesics,
 )
 
@@ -250,17 +251,6 @@ def distance_bands(label: str, results: list[EvalResult]) -> list[dict[str, Any]
             row[f"{k}_pct"] = 100.0 * float(v[sel].mean()) if n else math.nan
         out.append(row)
     return out
-
-
-def merged(name: str, results: list[EvalResult]) -> EvalResult:
-    """The episodes of several results as one (a suite's summary row)."""
-    return EvalResult(
-        map=name,
-        **{
-            k: np.concatenate([getattr(r, k) for r in results])
-            for k in ("success", "collision", "timeout", "steps", "total_reward", "path_length", "geodesic")
-        },
-    )
 
 
 def evaluate_checkpoint(

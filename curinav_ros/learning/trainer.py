@@ -23,6 +23,7 @@ import torch
 import torch.multiprocessing as mp
 import yaml
 
+from curinav_ros.core.task import Episode
 from curinav_ros.learning.checkpoint import (
     atomic_write_bytes,
     build_models,
@@ -30,7 +31,7 @@ from curinav_ros.learning.checkpoint import (
     save_checkpoint,
 )
 from curinav_ros.learning.config import TrainConfig
-from curinav_ros.learning.evaluation import VALIDATION_SEED, evaluate, generate_episodes
+from curinav_ros.learning.evaluation import VALIDATION_SEED, evaluate, generate_episodes, merged
 from curinav_ros.learning.networks import ICM, ActorCritic, IcmSpec, NetworkSpec, initialize
 from curinav_ros.learning.normalization import icm_normalization, network_normalization, zscore_stats_for
 from curinav_ros.learning.processes import (
@@ -122,6 +123,18 @@ def build_shared(config: TrainConfig) -> SharedTraining:
     )
 
 
+def validation_sets(config: TrainConfig) -> list[tuple[str, list[Episode]]]:
+    """The evaluator's fixed episodes: run.eval_episodes split evenly over
+    run.validation_maps (the first maps take one more when it does not divide),
+    or all of them on run.map."""
+    maps = config.run.validation_maps or (config.run.map,)
+    per, extra = divmod(config.run.eval_episodes, len(maps))
+    return [
+        (map_, generate_episodes(map_, per + (i < extra), VALIDATION_SEED, config.sim))
+        for i, map_ in enumerate(maps)
+    ]
+
+
 def evaluator_process(
     config: TrainConfig, shared: SharedTraining, results: Connection, interval: float
 ) -> None:
@@ -132,7 +145,7 @@ def evaluator_process(
     ignore_stop_signals()
     torch.set_num_threads(1)
     try:
-        episodes = generate_episodes(config.run.map, config.run.eval_episodes, VALIDATION_SEED, config.sim)
+        validation = validation_sets(config)
         model = ActorCritic(shared.actor_critic.spec)
         halflife = config.run.eval_average_halflife_updates
         average = WeightAverage(model, halflife) if halflife > 0 else None
@@ -145,7 +158,8 @@ def evaluator_process(
             env_steps, updates = shared.total("env_steps"), shared.total("updates")
             if average is None:
                 model.load_state_dict(shared.actor_critic.state_dict())
-            summary = evaluate(model, config.run.map, episodes, config.sim).summary()
+            results_ = [evaluate(model, map_, episodes, config.sim) for map_, episodes in validation]
+            summary = merged("validation", results_).summary()
             results.send((env_steps, updates, summary, model.state_dict()))
     except BrokenPipeError:
         pass  # the coordinator is gone
