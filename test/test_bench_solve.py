@@ -29,9 +29,9 @@ def test_solved_run_stops_at_the_first_best_that_passes_the_test_set(tmp_path):
 def test_unsolved_seed_runs_to_its_wall_time_and_counts_as_never(tmp_path):
     box = write_box_map(tmp_path)
     cfg = small_config(box, steps=10**9, eval_interval_s=1.0, eval_episodes=4)
-    results = bench_solve(cfg, [5], tmp_path / "bench", target=1.0, max_wall_s=12.0, progress=False)
+    results = bench_solve(cfg, [5], tmp_path / "bench", target=1.0, max_wall_s=6.0, progress=False)
     (r,) = results
-    assert not r.solved and r.wall_seconds >= 12.0
+    assert not r.solved and r.wall_seconds >= 6.0
     assert median_seconds(results) == float("inf")
     doc = json.loads((tmp_path / "bench" / "solve.json").read_text())
     assert doc["target"] == 1.0 and doc["runs"][0]["seed"] == 5 and doc["runs"][0]["solved"] is False

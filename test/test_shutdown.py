@@ -195,12 +195,12 @@ def check_resumable(out: Path, run_it: bool, extra_steps: int = 200) -> None:
 
 
 SIGNAL_CASES = [
-    # (signal, to the whole group?)
-    (signal.SIGINT, False),
-    (signal.SIGTERM, False),
-    (signal.SIGINT, True),
+    # (signal, to the whole group?); one handler takes all three signals, so each
+    # signal and each way of sending it is covered once. SIGHUP to the group is
+    # test_terminal_closed_saves_and_exits (the kernel hangs up a closed terminal).
+    (signal.SIGINT, True),  # Ctrl-C at the terminal
+    (signal.SIGTERM, False),  # `kill PID` of the coordinator alone
     (signal.SIGTERM, True),  # `timeout`, systemd's KillMode=control-group, batch schedulers
-    (signal.SIGHUP, True),
 ]
 
 

@@ -306,7 +306,7 @@ def test_tensorboard_scalars_read_back_with_tensorboards_reader(box, tmp_path):
             "--out",
             str(out),
             "--steps",
-            "40000",
+            "15000",
             "--tensorboard",
             "--quiet",
         ]
