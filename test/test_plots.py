@@ -143,3 +143,26 @@ def test_plot_episodes_bad_count(tmp_path, capsys, episodes):
     args = ["--model", str(ckpt), "--episodes", episodes, "-o", str(tmp_path / "t.png")]
     assert main(["plot-episodes", *args]) == 2
     assert "--episodes" in capsys.readouterr().err
+
+
+def test_plot_episodes_takes_the_evaluation_options(tmp_path, capsys):
+    """--goal-distance / --max-steps / --sensor draw what `curinav evaluate` with the same
+    options runs: the same episodes, the same outcomes."""
+    from curinav_ros.learning.report import evaluate_checkpoint
+
+    ckpt = tmp_path / "random.pt"
+    save_random_policy(ckpt, seed=3)
+    out = tmp_path / "hall.png"
+    opts = ["--goal-distance", "2:6", "--max-steps", "auto", "--sensor", "lds01"]
+    args = ["--model", str(ckpt), "--map", "validation/hall", "--episodes", "4", "-o", str(out), *opts]
+    assert main(["plot-episodes", *args]) == 0
+    assert out.read_bytes().startswith(PNG_MAGIC)
+    printed = capsys.readouterr().out
+    counts = {k: int(printed.split(k + " ")[1].split(",")[0]) for k in ("success", "collision", "timeout")}
+    (row,) = evaluate_checkpoint(
+        ckpt, ["validation/hall"], episodes=4, goal_distance=(2.0, 6.0), max_steps="auto", sensor="lds01"
+    ).rows
+    assert counts["collision"] == round(row["collision_pct"] * 4 / 100)
+    assert counts["timeout"] == round(row["timeout_pct"] * 4 / 100)
+    assert main(["plot-episodes", *args[:-6], "--goal-distance", "40:50", "-o", str(out)]) == 2
+    assert "40" in capsys.readouterr().err

@@ -32,6 +32,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     e.add_argument("--episodes", type=int, default=20, help="episodes to draw (default %(default)s)")
     e.add_argument("-o", "--output", required=True, type=Path, help="image file (.png, .pdf, ...)")
     e.add_argument("--dpi", type=int, default=150, help="image resolution (default %(default)s)")
+    e.add_argument("--goal-distance", metavar="MIN:MAX", help="as `curinav evaluate --goal-distance`")
+    e.add_argument("--max-steps", metavar="N|auto", help="as `curinav evaluate --max-steps`")
+    e.add_argument("--sensor", metavar="PRESET", help="as `curinav evaluate --sensor`")
     e.set_defaults(func=run_plot_episodes)
 
 
@@ -44,7 +47,17 @@ def run_plot(args: argparse.Namespace) -> int:
 
 def run_plot_episodes(args: argparse.Namespace) -> int:
     from curinav_ros.learning.plots import plot_episodes
+    from curinav_ros.learning.report import parse_goal_distance, parse_max_steps
 
-    path, counts = plot_episodes(args.model, args.map, args.output, episodes=args.episodes, dpi=args.dpi)
+    path, counts = plot_episodes(
+        args.model,
+        args.map,
+        args.output,
+        episodes=args.episodes,
+        dpi=args.dpi,
+        goal_distance=None if args.goal_distance is None else parse_goal_distance(args.goal_distance),
+        max_steps=None if args.max_steps is None else parse_max_steps(args.max_steps),
+        sensor=args.sensor,
+    )
     print(f"wrote {path}: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
     return 0

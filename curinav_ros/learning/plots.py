@@ -169,25 +169,44 @@ def outcome(result, i: int) -> str:
 
 
 def plot_episodes(
-    checkpoint: str | Path, map_name: str, output: str | Path, episodes: int = 20, dpi: int = 150
+    checkpoint: str | Path,
+    map_name: str,
+    output: str | Path,
+    episodes: int = 20,
+    dpi: int = 150,
+    goal_distance: tuple[float, float] | None = None,
+    max_steps: int | str | None = None,
+    sensor: str | None = None,
 ) -> tuple[Path, dict[str, int]]:
     """Greedy evaluation trajectories of ``checkpoint`` on the first ``episodes``
-    of ``map_name``'s fixed test set, coloured by outcome; returns (path, counts)."""
+    of ``map_name``'s fixed test set, coloured by outcome; returns (path, counts).
+    The episodes and the simulator are `curinav evaluate`'s with the same options
+    (``goal_distance``, ``max_steps``, ``sensor``; report.evaluation_config)."""
     from curinav_ros.core.maps import load_map
     from curinav_ros.learning.checkpoint import build_models, load_checkpoint
-    from curinav_ros.learning.evaluation import evaluate, fixed_test_set
+    from curinav_ros.learning.evaluation import (
+        evaluate,
+        fixed_test_set,
+        goal_distance_episodes,
+        map_source,
+        stored_geodesics,
+    )
+    from curinav_ros.learning.report import evaluation_config
 
     if episodes < 1:
         raise ValueError(f"--episodes must be >= 1, got {episodes}")
     data = load_checkpoint(checkpoint)
     model, _ = build_models(data)
     model.eval()
-    sim = data["train_config_obj"].sim
-    eps = fixed_test_set(map_name, episodes, sim)
-    result = evaluate(model, map_name, eps, sim, record_paths=True)
+    sim = evaluation_config(data["train_config_obj"].sim, max_steps, sensor)
+    if goal_distance is not None:
+        eps = goal_distance_episodes(map_name, episodes, *goal_distance, sim)
+    else:
+        eps = fixed_test_set(map_name, episodes, sim)
+    result = evaluate(model, map_name, eps, sim, record_paths=True, geodesic=stored_geodesics(map_name, eps))
 
     plt = _pyplot()
-    grid = load_map(map_name)
+    grid = load_map(map_source(map_name))
     width, height = grid.size_m
     ox, oy = grid.origin
     fig, ax = plt.subplots(figsize=(8.6, 6.4 * height / width + 0.8))
@@ -218,9 +237,14 @@ def plot_episodes(
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
+    k = sim.task.step_cap_per_geodesic
+    cap = f"cap max({sim.task.max_steps_eval}, {k:g} x geodesic / step)" if k > 0 else (
+        f"{sim.task.max_steps_eval}-step cap"
+    )
+    goals = "" if goal_distance is None else f", goals {goal_distance[0]:g}-{goal_distance[1]:g} m"
     ax.set_title(
-        f"{Path(checkpoint).name} on {grid.name}: {len(eps)} test episodes, greedy, "
-        f"{sim.task.max_steps_eval}-step cap",
+        f"{Path(checkpoint).name} on {grid.name}: {len(eps)} test episodes{goals}, greedy, {cap}"
+        + (f", sensor {sensor}" if sensor else ""),
         fontsize=10,
     )
     fig.tight_layout()
