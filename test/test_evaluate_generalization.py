@@ -200,3 +200,14 @@ def test_large_map_reports_success_by_distance_band(checkpoint, tmp_path):
     assert "Success by geodesic start-goal distance" in report.markdown()
     small = evaluate_checkpoint(checkpoint, ["map1"], episodes=2)
     assert small.bands == [] and "distance_bands" not in small.to_dict()
+
+
+def test_report_names_a_stream_of_training_maps() -> None:
+    from curinav_ros.learning.config import TrainConfig
+    from curinav_ros.learning.report import training_maps
+    from curinav_ros.resources import config_dir
+
+    generalist = TrainConfig.from_yaml(config_dir() / "train" / "generalist_icm_entropy.yaml")
+    label = training_maps(generalist, "map1")
+    assert label == "a stream of maps (map1, generated rooms, generated hall, generated angled)"
+    assert training_maps(TrainConfig(), "map1") == "map1"

@@ -21,6 +21,7 @@ from curinav_ros.learning.checkpoint import (
     build_models,
     load_checkpoint,
 )
+from curinav_ros.learning.config import TrainConfig
 from curinav_ros.learning.evaluation import (
     EVAL_SEED,
     EVAL_SETTINGS,
@@ -281,7 +282,7 @@ def evaluate_checkpoint(
     report = EvalReport(
         checkpoint=str(checkpoint),
         variant=config.variant,
-        train_map=str(data.get("map", config.run.map)),
+        train_map=training_maps(config, str(data.get("map", config.run.map))),
         env_steps=int(counters.get("env_steps", 0)),
         updates=int(counters.get("updates", 0)),
         max_steps=sim.task.max_steps_eval,
@@ -319,6 +320,19 @@ def evaluate_checkpoint(
         report.rows.append({"map": label, **merged(label, everything).summary()})
         report.bands += distance_bands(label, everything)
     return report
+
+
+def training_maps(config: TrainConfig, run_map: str) -> str:
+    """What a checkpoint was trained on, as the report says it: its run.map, or the
+    run.maps stream (names and generator families)."""
+    if not config.run.maps:
+        return run_map
+    parts = []
+    for entry in config.run.maps:
+        label = entry if isinstance(entry, str) else f"generated {entry.family}"
+        if label not in parts:
+            parts.append(label)
+    return "a stream of maps (" + ", ".join(parts) + ")"
 
 
 def load_map_size(name: str) -> tuple[float, float]:
