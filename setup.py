@@ -88,6 +88,8 @@ def data_files() -> list[tuple[str, list[str]]]:
         ),
         (f"share/{PACKAGE}/maps/heldout/episodes", sorted(glob("maps/heldout/episodes/*.json"))),
         # generated maps the generalist's training validates on (run.validation_maps)
+        # open halls for the generalization report (generator seeds of the evaluation range)
+        (f"share/{PACKAGE}/maps/halls", sorted(glob("maps/halls/*.yaml") + glob("maps/halls/*.pgm"))),
         (
             f"share/{PACKAGE}/maps/validation",
             sorted(glob("maps/validation/*.yaml") + glob("maps/validation/*.pgm")),

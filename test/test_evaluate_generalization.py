@@ -211,3 +211,24 @@ def test_report_names_a_stream_of_training_maps() -> None:
     label = training_maps(generalist, "map1")
     assert label == "a stream of maps (map1, generated rooms, generated hall, generated angled)"
     assert training_maps(TrainConfig(), "map1") == "map1"
+
+
+@pytest.mark.parametrize(
+    "name, family, size, seed, clutter, slam",
+    [
+        ("halls/hall_30x15", "hall", (30, 15), 1000500, 0.1, False),
+        ("halls/hall_40x30", "hall", (40, 30), 1000501, 0.1, True),
+        ("validation/rooms", "rooms", (16, 12), 900000, 0.05, False),
+        ("validation/hall", "hall", (25, 15), 900001, 0.1, False),
+        ("validation/angled", "angled", (16, 12), 900002, 0.05, False),
+    ],
+)
+def test_bundled_halls_and_validation_maps_are_what_the_readme_commands_generate(
+    name: str, family: str, size: tuple[int, int], seed: int, clutter: float, slam: bool
+) -> None:
+    from curinav_ros.core.floorplan import generate_floorplan
+
+    fresh = generate_floorplan(family, *size, seed=seed, clutter=clutter, slam=slam)
+    stored = load_map(name)
+    assert np.array_equal(fresh.occupied, stored.occupied), name
+    assert (stored.resolution, stored.size_m) == (0.05, size)
