@@ -3,7 +3,7 @@
 # On a real robot lower rate_hz (e.g. 3: 0.18 m/s, 24 deg/s), see the README's deploy section.
 policy_node:
   ros__parameters:
-    # policy checkpoint (.pt); empty = the bundled Map1 policy
+    # policy checkpoint (.pt); empty = the bundled generalist policy
     model: ""
     # LaserScan input (any beam count and field of view)
     scan_topic: "scan"

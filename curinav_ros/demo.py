@@ -109,11 +109,15 @@ def in_process_outcomes(
 ) -> list[tuple[str, int]]:
     """(outcome, steps) of the episodes sim_node would run with ``seed``, rolled out without ROS.
 
-    Same NavSim episode sequence, same scan path (float32 LaserScan, max range as +inf, the
-    ScanAdapter, make_observation) and the same greedy policy: the ROS loop must match it exactly.
+    Same NavSim episode sequence (sim_node's default simulator, ``SimConfig()``: not the
+    policy's training config, whose randomization and goal ranges sim_node does not run),
+    same scan path (float32 LaserScan, max range as +inf, the ScanAdapter, make_observation
+    with the policy's goal encoding) and the same greedy policy: the ROS loop must match it
+    exactly.
     """
     import torch
 
+    from curinav_ros.core.config import SimConfig
     from curinav_ros.core.observation import make_observation
     from curinav_ros.core.scan_adapter import ScanAdapter
     from curinav_ros.core.sim import NavSim
@@ -122,7 +126,7 @@ def in_process_outcomes(
     torch.set_num_threads(1)  # as in policy_node
     policy = Policy.load(model or None)
     laser = policy.sim_config.laser
-    sim = NavSim(map_name, 1, policy.sim_config, max_steps=max_steps)
+    sim = NavSim(map_name, 1, SimConfig(), max_steps=max_steps)
     sim.reset(seed=seed)
     adapter = ScanAdapter(laser)
     angle_max = laser.angle_min + (laser.num_beams - 1) * laser.angle_increment
@@ -239,7 +243,7 @@ def run_demo(args: argparse.Namespace) -> int:
         record.unlink(missing_ok=True)  # the previous demo's recording
         sim_params["record"] = str(record)
     policy_params = {"model": args.model, "trigger": "scan", "rate_hz": 10.0, "use_sim_time": True}
-    model = args.model or "bundled Map1 policy"
+    model = args.model or "bundled generalist policy"
     print(
         f"curinav demo: sim_node ({args.map}, lockstep) + policy_node ({model}) "
         f"over localhost DDS, domain {args.domain_id}; logs in {logs}",
@@ -288,7 +292,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="curinav-demo", description=__doc__.split("\n\n")[0])
     parser.add_argument("--episodes", type=int, default=20, help="episodes to run (default 20)")
     parser.add_argument("--map", default="map1", help="bundled map or map_server YAML (default map1)")
-    parser.add_argument("--model", default="", help="policy checkpoint (default: the bundled Map1 policy)")
+    parser.add_argument(
+        "--model", default="", help="policy checkpoint (default: the bundled generalist policy)"
+    )
     parser.add_argument("--out", default="demo_trajectories.png", help="PNG of the trajectories")
     parser.add_argument(
         "--record",

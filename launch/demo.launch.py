@@ -60,7 +60,7 @@ def generate_launch_description() -> LaunchDescription:
                 executable="policy_node",
                 parameters=[
                     {
-                        "model": ParameterValue(model, value_type=str),  # '' = the bundled policy
+                        "model": ParameterValue(model, value_type=str),  # '' = the bundled generalist policy
                         "trigger": "scan",
                         "rate_hz": 10.0,
                         "use_sim_time": True,

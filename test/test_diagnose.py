@@ -18,7 +18,7 @@ from curinav_ros.learning.diagnostics import (
     front_clearance,
 )
 from curinav_ros.learning.networks import ActorCritic, NetworkSpec
-from curinav_ros.learning.policy import default_model_path as bundled_model_path
+from curinav_ros.learning.policy import map1_model_path as bundled_model_path
 
 # Small enough for a fast test, large enough for populated clearance bands.
 FAST = DiagnoseConfig(states=64, rollout_steps=40)

@@ -14,7 +14,7 @@ from curinav_ros.cli.main import main
 from curinav_ros.core.sim import NavSim
 from curinav_ros.learning.checkpoint import save_random_policy
 from curinav_ros.learning.evaluation import fixed_test_set
-from curinav_ros.learning.policy import Policy, default_model_path
+from curinav_ros.learning.policy import Policy, map1_model_path
 from curinav_ros.learning.report import CSV_FIELDS, evaluate_checkpoint
 
 EPISODES = 4
@@ -175,7 +175,7 @@ def one_by_one(checkpoint: Path, map_name: str, episodes: int) -> list[tuple[str
 def bundled_cap70(tmp_path_factory) -> Path:
     """The bundled policy with a 70-step evaluation cap: on the first map1 episodes some reach the
     goal and some time out, so both branches are counted."""
-    data = torch.load(default_model_path(), weights_only=True)
+    data = torch.load(map1_model_path(), weights_only=True)
     data["train_config"]["sim"]["task"]["max_steps_eval"] = 70
     path = tmp_path_factory.mktemp("cap") / "cap70.pt"
     torch.save(data, path)

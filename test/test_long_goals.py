@@ -151,13 +151,13 @@ def test_config_errors_name_the_field_and_value(data: dict, field: str) -> None:
 
 def test_checkpoint_keeps_the_encoding_and_old_checkpoints_read_linear(tmp_path) -> None:
     from curinav_ros.learning.checkpoint import save_random_policy
-    from curinav_ros.learning.policy import Policy, default_model_path
+    from curinav_ros.learning.policy import Policy, map1_model_path
 
     path = tmp_path / "log.pt"
     save_random_policy(path, SimConfig(observation=ObservationConfig("log", 2.0)))
     assert Policy.load(path).sim_config.observation == ObservationConfig("log", 2.0)
     # the bundled Map1 policy predates the field: it reads as the paper's linear scaling
-    assert Policy.load(default_model_path()).sim_config.observation == ObservationConfig()
+    assert Policy.load(map1_model_path()).sim_config.observation == ObservationConfig()
 
 
 def test_evaluation_cap_scales_with_the_geodesic_distance(hall: object) -> None:

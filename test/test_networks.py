@@ -120,7 +120,7 @@ def test_feature_norm_adds_a_layer_norm_before_the_lstm_and_round_trips(tmp_path
 
 def test_bundled_model_has_no_feature_norm():
     from curinav_ros.learning.checkpoint import build_models, load_checkpoint
-    from curinav_ros.learning.policy import default_model_path
+    from curinav_ros.learning.policy import map1_model_path
 
-    model, _ = build_models(load_checkpoint(default_model_path()))
+    model, _ = build_models(load_checkpoint(map1_model_path()))
     assert not model.spec.feature_norm and model.feature_norm is None

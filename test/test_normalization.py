@@ -27,7 +27,7 @@ from curinav_ros.learning.normalization import (
     network_normalization,
     write_zscore_stats,
 )
-from curinav_ros.learning.policy import Policy, default_model_path
+from curinav_ros.learning.policy import Policy, map1_model_path
 from curinav_ros.learning.trainer import Trainer, TrainingError, build_shared
 from curinav_ros.resources import config_dir
 
@@ -246,7 +246,7 @@ def test_resume_refuses_a_checkpoint_whose_statistics_differ_from_the_file(tmp_p
 def test_old_checkpoints_load_as_scale_without_statistics():
     """The bundled model predates the option: it loads as "scale" with no z-score buffers;
     its exact evaluation is test_bundled_model.py's."""
-    data = load_checkpoint(default_model_path())
+    data = load_checkpoint(map1_model_path())
     assert "input_normalization" not in data["network"]
     assert data["network_spec"].input_normalization == "scale" and data["network_spec"].input_mean == ()
     policy = Policy.load()

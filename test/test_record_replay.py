@@ -229,7 +229,8 @@ def write_robot_bag(path: Path, storage: str, model: Path, n: int = 12) -> list[
             w.write(c_odom, ns, ts.serialize_cdr(odom, "nav_msgs/msg/Odometry"))
             w.write(c_scan, ns + 1000, ts.serialize_cdr(scan, "sensor_msgs/msg/LaserScan"))
             adapted = adapter.adapt(ranges, scan.angle_min, scan.angle_max, inc, 0.12, 8.0)
-            obs = make_observation(adapted.ranges, pose, np.asarray(GOAL), laser.max_range)
+            encoding = policy.sim_config.observation
+            obs = make_observation(adapted.ranges, pose, np.asarray(GOAL), laser.max_range, encoding=encoding)
             action = ("forward", "left", "right")[policy.act(obs)]
             actions.append(action)
             sent = action if k not in (3, 7) else ("left" if action != "left" else "right")

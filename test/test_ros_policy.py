@@ -201,7 +201,10 @@ def test_command_is_the_policy_action_on_the_adapted_scan(
         assert len(robot.cmds) == n + 1, proc.log()
         got.append(command(robot.cmds[n]))
         adapted = adapter.adapt(*m.scan_fields(as_received(scan)))
-        obs = make_observation(adapted.ranges, m.pose_from_odom(odom), np.asarray(goal), laser.max_range)
+        obs = make_observation(
+            adapted.ranges, m.pose_from_odom(odom), np.asarray(goal), laser.max_range,
+            encoding=ref.sim_config.observation,
+        )
         expected.append(velocity[ref.act(obs)])
     lis.spin_for(0.3)
     assert len(robot.cmds) == 12  # exactly one command per scan

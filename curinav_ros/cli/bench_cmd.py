@@ -235,7 +235,9 @@ def _run_breakdown(path: Path, batches: list[int], args: argparse.Namespace) -> 
 
 
 def _add_policy(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--model", default="", help="policy checkpoint (default: the bundled Map1 policy)")
+    parser.add_argument(
+        "--model", default="", help="policy checkpoint (default: the bundled generalist policy)"
+    )
     parser.add_argument("--samples", type=int, default=2000, help="scans per scanner shape (default 2000)")
     parser.add_argument(
         "--domain-id", type=int, default=59, help="ROS domain id of the in-process node (default 59)"

@@ -18,7 +18,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         "recorded command after each replayed one) and both action distributions.",
     )
     p.add_argument("bag", type=Path, help="rosbag2 bag directory or .mcap / .db3 file")
-    p.add_argument("--model", default="", help="policy checkpoint (default: the bundled Map1 policy)")
+    p.add_argument("--model", default="", help="policy checkpoint (default: the bundled generalist policy)")
     p.add_argument("--scan-topic", default=None, help="LaserScan topic (default /scan)")
     p.add_argument("--odom-topic", default=None, help="Odometry topic (default /odom)")
     p.add_argument("--goal-topic", default=None, help="PoseStamped goal topic (default /goal_pose)")

@@ -243,7 +243,7 @@ def plot_episodes(
     )
     goals = "" if goal_distance is None else f", goals {goal_distance[0]:g}-{goal_distance[1]:g} m"
     ax.set_title(
-        f"{Path(checkpoint).name} on {grid.name}: {len(eps)} test episodes{goals}, greedy, {cap}"
+        f"{Path(checkpoint).name} on {grid.name}: {len(eps)} test episodes{goals}\ngreedy, {cap}"
         + (f", sensor {sensor}" if sensor else ""),
         fontsize=10,
     )

@@ -15,14 +15,30 @@ from curinav_ros.core.config import SimConfig
 from curinav_ros.learning.checkpoint import CheckpointError, build_models, load_checkpoint
 from curinav_ros.learning.networks import ActorCritic
 
-__all__ = ["CheckpointError", "Policy", "default_model_path"]
+__all__ = ["CheckpointError", "Policy", "bundled_model_path", "default_model_path", "map1_model_path"]
 
-DEFAULT_MODEL = "map1_icm_entropy.pt"
+# The bundled policies (curinav_ros/models/; README "Which model to use"):
+# the generalist, trained on generated floor plans with sensor and body
+# randomization (config/train/generalist_icm_entropy.yaml), for buildings it
+# has never seen; the Map1 policy, trained on map1 alone, for the paper's protocol.
+GENERALIST_MODEL = "generalist_icm_entropy.pt"
+MAP1_MODEL = "map1_icm_entropy.pt"
+DEFAULT_MODEL = GENERALIST_MODEL
+
+
+def bundled_model_path(name: str = DEFAULT_MODEL) -> Path:
+    """A policy shipped inside the package, by file name."""
+    return Path(__file__).resolve().parent.parent / "models" / name
 
 
 def default_model_path() -> Path:
-    """The bundled Map1 policy shipped inside the package."""
-    return Path(__file__).resolve().parent.parent / "models" / DEFAULT_MODEL
+    """The policy policy_node and the demo use when given no model: the generalist."""
+    return bundled_model_path(DEFAULT_MODEL)
+
+
+def map1_model_path() -> Path:
+    """The bundled Map1 policy (the paper's protocol: trained and tested on map1)."""
+    return bundled_model_path(MAP1_MODEL)
 
 
 class Policy:

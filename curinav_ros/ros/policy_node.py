@@ -50,7 +50,7 @@ WARN_EVERY = 5.0  # s between repeats of one throttled warning
 QUIET_REASONS = ("no goal yet", "goal reached")  # zero commands that are not a fault
 
 PARAMS = [
-    ParamSpec("model", "", "policy checkpoint (.pt); empty = the bundled Map1 policy"),
+    ParamSpec("model", "", "policy checkpoint (.pt); empty = the bundled generalist policy"),
     ParamSpec("scan_topic", "scan", "LaserScan input (any beam count and field of view)"),
     ParamSpec("odom_topic", "odom", "Odometry input (pose in odom_frame)"),
     ParamSpec("goal_topic", "goal_pose", "goal input, PoseStamped in odom_frame or a frame TF links to it"),
