@@ -454,3 +454,21 @@ def test_readme_tables_list_every_parameter_and_topic() -> None:
             assert f"| `{spec.name}` |" in section, spec.name
         for _, name, _, _ in mod.TOPICS:
             assert f"| `{name}` |" in section, name
+
+
+def test_a_take_error_during_shutdown_is_a_clean_stop() -> None:
+    """run_node: a RuntimeError from take_message as Ctrl-C shuts the context down (a race under
+    load) counts as a clean stop once the context is down within a second; otherwise it is raised."""
+    from curinav_ros.ros.params import _context_going_down
+
+    class FakeRclpy:
+        def __init__(self, ok_calls: int) -> None:
+            self.left = ok_calls
+
+        def ok(self) -> bool:
+            self.left -= 1
+            return self.left >= 0
+
+    assert _context_going_down(FakeRclpy(3))  # down a few polls later
+    assert _context_going_down(FakeRclpy(0))  # already down
+    assert not _context_going_down(FakeRclpy(10**9), within_s=0.1)  # still up: a real error

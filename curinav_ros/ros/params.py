@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -113,6 +114,16 @@ def help_epilog(specs: Sequence[ParamSpec], topics: Sequence[tuple[str, str, str
     return "\n".join(lines)
 
 
+def _context_going_down(rclpy: Any, within_s: float = 1.0) -> bool:
+    """True once the default context is shut down, waiting up to ``within_s`` for it."""
+    deadline = time.monotonic() + within_s
+    while rclpy.ok():
+        if time.monotonic() >= deadline:
+            return False
+        time.sleep(0.02)
+    return True
+
+
 def run_node(
     name: str,
     description: str,
@@ -146,9 +157,11 @@ def run_node(
     except (KeyboardInterrupt, ExternalShutdownException):
         pass  # Ctrl-C / SIGTERM, also while still starting
     except RuntimeError:
-        if rclpy.ok():
+        # Ctrl-C shuts the context down under a message being taken: take_message raises
+        # (pybind11 "Unable to convert call argument"), sometimes just before rclpy.ok()
+        # turns false; a clean stop all the same. Any other RuntimeError is raised.
+        if not _context_going_down(rclpy):
             raise
-        # Ctrl-C shut the context down under a message being taken: a clean stop all the same.
     finally:
         if node is not None:
             node.destroy_node()
