@@ -104,8 +104,9 @@ class Run:
             time.sleep(0.2)
 
     def children(self) -> list[int]:
-        """The run's worker and evaluator processes (not the resource tracker)."""
-        return [p for p in session_pids(self.sid) if p != self.sid and "spawn_main" in cmdline(p)]
+        """The run's worker and evaluator processes (not the fork server, not the
+        resource tracker)."""
+        return trainer_children(self.sid)
 
     def finish(self) -> tuple[int, str]:
         try:
@@ -164,6 +165,20 @@ def session_pids(sid: int) -> list[int]:
         if session == sid and state != "Z":
             pids.append(int(entry.name))
     return pids
+
+
+def trainer_children(sid: int) -> list[int]:
+    """Workers and evaluators of the run in session ``sid``: what its fork
+    server forked (the server's own parent is the coordinator)."""
+    servers = {p for p in session_pids(sid) if "multiprocessing.forkserver" in cmdline(p)}
+    return sorted(p for p in servers if parent_pid(p) in servers)
+
+
+def parent_pid(pid: int) -> int:
+    try:
+        return int(Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[1])
+    except (OSError, ValueError, IndexError):
+        return -1
 
 
 def cmdline(pid: int) -> str:
@@ -404,7 +419,7 @@ def test_bench_train_stopped_by_group_signal_leaves_no_workers(box_map, tmp_path
         "--settings", "2x2", "--seconds", "600", "--warmup", "0", cwd=tmp_path,
     )  # fmt: skip
     end = time.monotonic() + 120
-    while len([p for p in session_pids(proc.pid) if "spawn_main" in cmdline(p)]) < 2:
+    while len(trainer_children(proc.pid)) < 2:
         assert proc.poll() is None and time.monotonic() < end
         time.sleep(0.1)
     time.sleep(2.0)  # the workers are past their start-up, into the measurement

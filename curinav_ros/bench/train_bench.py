@@ -2,7 +2,7 @@
 
 Each setting builds the shared models and optimizers with the trainer's own
 ``build_shared`` and spawns ``worker_process`` exactly as ``Trainer.run`` does
-(spawn context, one torch thread per worker), but without the evaluator,
+(the fork-server context, one torch thread per worker), but without the evaluator,
 checkpoints or progress files, so nothing else competes for the cores. After a
 warm-up (process start, numba cache load, every worker's first update) the
 shared counters are read twice, ``seconds`` apart.
@@ -18,10 +18,9 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 import torch
-import torch.multiprocessing as mp
 
 from curinav_ros.learning.config import TrainConfig
-from curinav_ros.learning.processes import describe_exit, start_children, stop_children
+from curinav_ros.learning.processes import child_context, describe_exit, start_children, stop_children
 from curinav_ros.learning.trainer import build_shared
 from curinav_ros.learning.worker import PHASES, Worker, worker_process
 
@@ -56,7 +55,7 @@ def bench_setting(
     config = replace(config, run=replace(config.run, workers=workers, robots_per_worker=robots_per_worker))
     config.validate("bench train")
     shared = build_shared(config)
-    ctx = mp.get_context("spawn")
+    ctx = child_context()
     procs = [
         ctx.Process(
             target=worker_process,

@@ -15,10 +15,18 @@ process group once hung the coordinator forever):
 - The coordinator's signal handlers only record the signal; its loop notices
   it within a second and runs the normal shutdown (stop flag, bounded joins,
   SIGKILL for what is left, then the checkpoint).
+- Children come from a fork server that has imported torch, numba and the
+  child code once (``child_context``): a spawned child spent about 3 s of CPU
+  importing them, three of them at every start of a run. The fork server is
+  started with the stop signals blocked, so it and every child it forks are
+  immune to group signals until the child's entry point ignores them.
 """
 
 from __future__ import annotations
 
+import multiprocessing
+import multiprocessing.forkserver
+import multiprocessing.resource_tracker
 import os
 import signal
 import sys
@@ -47,6 +55,46 @@ def install_stop_handlers(handler: Callable[[int, object], None]) -> dict[int, o
     return previous
 
 
+# What a worker or evaluator imports: the fork server imports it once for all.
+CHILD_MODULES = ("curinav_ros.learning.worker", "curinav_ros.learning.trainer")
+
+
+def child_context() -> multiprocessing.context.BaseContext:
+    """The start method of the trainer's children: a fork server with
+    CHILD_MODULES imported (a fresh interpreter like spawn's, never a fork of a
+    process that has run torch). Starts the server now, with the stop signals
+    blocked, so that it imports while the caller builds its models."""
+    import torch.multiprocessing  # noqa: F401  (registers how shared tensors are sent)
+
+    ctx = multiprocessing.get_context("forkserver")
+    ctx.set_forkserver_preload(list(CHILD_MODULES))
+    with stop_signals_blocked():
+        multiprocessing.forkserver.ensure_running()
+    return ctx
+
+
+@contextmanager
+def stop_signals_blocked() -> Iterator[None]:
+    """The stop signals blocked in this thread for the duration; what starts
+    meanwhile inherits the blocked mask. The resource tracker is started first:
+    its first start unblocks SIGINT and SIGTERM (CPython's
+    resource_tracker.ensure_running), which would open a gap here."""
+    multiprocessing.resource_tracker.ensure_running()
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def parent_alive() -> bool:
+    """In a child: the process that started it is still running (False once it
+    is gone, even SIGKILLed: the start pipe it held open is closed). True in a
+    process that was not started by multiprocessing."""
+    parent = multiprocessing.parent_process()
+    return parent is None or parent.is_alive()
+
+
 def ignore_stop_signals() -> None:
     """In a child: leave SIGINT/SIGTERM/SIGHUP to the coordinator. Called first
     thing in a child's entry point; signals that arrived while the child was
@@ -61,12 +109,9 @@ def start_children(procs: list[BaseProcess]) -> None:
     group signal before its entry point ignores them (the blocked mask is
     inherited through fork and exec; dispositions with handlers are not).
     The coordinator's own pending signals are delivered once unblocked."""
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
-    try:
+    with stop_signals_blocked():
         for p in procs:
             p.start()
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def stop_children(procs: list[BaseProcess], grace_s: float = 5.0) -> None:

@@ -36,6 +36,7 @@ from curinav_ros.learning.networks import ICM, ActorCritic, IcmSpec, NetworkSpec
 from curinav_ros.learning.normalization import icm_normalization, network_normalization, zscore_stats_for
 from curinav_ros.learning.processes import (
     StopRequest,
+    child_context,
     describe_exit,
     exit_status,
     ignore_stop_signals,
@@ -315,7 +316,7 @@ class Trainer:
         )
         if cfg.run.tensorboard:
             self.tensorboard = open_tensorboard(self.out / TENSORBOARD_DIR)
-        ctx = mp.get_context("spawn")
+        ctx = child_context()
         results, results_writer = ctx.Pipe(duplex=False)
         start_index = int(self.counters["starts"])
         self.counters["starts"] = start_index + 1

@@ -8,12 +8,11 @@ steps), which gives the same gradients as keeping the graph step by step.
 
 from __future__ import annotations
 
-import os
 import time
 import traceback
 from collections.abc import Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
@@ -26,7 +25,7 @@ from curinav_ros.core.world import FORWARD
 from curinav_ros.learning.config import TrainConfig
 from curinav_ros.learning.losses import a3c_loss, icm_loss, intrinsic_reward, n_step_returns
 from curinav_ros.learning.networks import ICM, ActorCritic, LstmState, step_inference
-from curinav_ros.learning.processes import ignore_stop_signals
+from curinav_ros.learning.processes import ignore_stop_signals, parent_alive
 
 # Per-worker running totals, one row per worker (one writer each, so no lock:
 # see processes.py) plus a last row for the totals of earlier starts of a
@@ -70,10 +69,6 @@ class SharedTraining:
     counts: torch.Tensor  # (workers + 1, len(COUNTS)) float64, shared memory
     stop_flag: torch.Tensor  # (1,) uint8, shared memory; set by the coordinator only
     lr_scale: torch.Tensor  # (1,) float64, shared memory; set by the coordinator only
-    # The process that built this (the coordinator). Children compare it with
-    # their parent pid: a child that read os.getppid() itself could read it after
-    # the coordinator died (still importing torch) and never notice.
-    coordinator_pid: int = field(default_factory=os.getpid)
 
     @staticmethod
     def make_lr_scale() -> torch.Tensor:
@@ -106,7 +101,7 @@ class SharedTraining:
 
     def should_stop(self) -> bool:
         """For a child: the coordinator asked to stop, or it is gone (SIGKILL)."""
-        return self.stop_requested() or os.getppid() != self.coordinator_pid
+        return self.stop_requested() or not parent_alive()
 
     # Where a worker's gradients go and where its weights come from (ParameterStore):
     # here the shared-memory models; learning/distributed.py has the RPC one.
