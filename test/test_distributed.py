@@ -25,13 +25,26 @@ from curinav_ros.learning.checkpoint import build_models, load_checkpoint
 from curinav_ros.learning.config import TrainConfig
 from curinav_ros.learning.distributed import read_workers_file
 from curinav_ros.learning.evaluation import evaluate, generate_episodes
+from curinav_ros.learning.torchrun import loopback_network
 from curinav_ros.learning.trainer import PROGRESS_FIELDS, Trainer, build_shared
 
 # torchrun without its DNS lookup of this host (curinav_ros/learning/torchrun.py)
 TORCHRUN = [sys.executable, "-m", "curinav_ros.learning.torchrun"]
+# The command prefix of this file's network namespace: every job runs in one
+# whose only interface is loopback, since torch's c10d store asks the resolver
+# for the name of ::ffff:127.0.0.1 (learning/torchrun.py); ss looks in there.
+IN_LOOPBACK: list[str] = []
 ENDED_WITHIN_S = 60.0
 # Loopback only (SPEC: networking); the rendezvous ports of this file's jobs.
 ENV = {"TP_SOCKET_IFNAME": "lo", "GLOO_SOCKET_IFNAME": "lo", "OMP_NUM_THREADS": "1"}
+
+
+@pytest.fixture(scope="module", autouse=True)
+def loopback_namespace():
+    with loopback_network() as prefix:
+        IN_LOOPBACK[:] = prefix
+        yield prefix
+        IN_LOOPBACK.clear()
 
 
 @pytest.fixture(scope="module")
@@ -77,7 +90,8 @@ class Node:
     ) -> None:
         # c10d orders the nodes by --local-addr: the first node holds rank 0, the server.
         cmd = [
-            *TORCHRUN, "--nnodes", str(nnodes), "--nproc-per-node", str(nproc), "--node-rank", str(node_rank),
+            *IN_LOOPBACK, *TORCHRUN,
+            "--nnodes", str(nnodes), "--nproc-per-node", str(nproc), "--node-rank", str(node_rank),
             "--rdzv-backend", "c10d", "--rdzv-endpoint", f"127.0.0.1:{port}", "--rdzv-id", f"test{port}",
             "--rdzv-conf", f"is_host={int(node_rank == 0)}", "--local-addr", f"127.0.0.{node_rank + 1}",
             "--max-restarts", str(max_restarts), "--monitor-interval", "0.5",
@@ -177,7 +191,8 @@ def off_loopback_sockets(pids: set[int], text: str | None = None) -> list[str]:
     """Sockets of ``pids`` that listen on, or connect to, a non-loopback address
     (``text``: the output of `ss -tuanpH`, by default run now)."""
     if text is None:
-        text = subprocess.run(["ss", "-tuanpH"], capture_output=True, text=True, check=True).stdout
+        ss = subprocess.run([*IN_LOOPBACK, "ss", "-tuanpH"], capture_output=True, text=True, check=True)
+        text = ss.stdout
     bad = []
     for line in text.splitlines():
         m = _SOCKET.match(line.strip())
@@ -337,6 +352,18 @@ def test_a_dead_server_ends_the_other_machines_workers(box_map, tmp_path):
             n.kill()
     assert code != 0
     assert output.count("lost the parameter server") == 2, output
+
+
+def test_the_jobs_network_has_only_loopback_and_no_resolver(loopback_namespace):
+    """In the namespace the reverse lookup that c10d makes of every connection
+    fails at once instead of asking the resolver."""
+    links = subprocess.run([*loopback_namespace, "ip", "-o", "link"], capture_output=True, text=True)
+    assert [line.split(":")[1].strip() for line in links.stdout.splitlines()] == ["lo"], links.stdout
+    lookup = "import socket; socket.getnameinfo(('::ffff:127.0.0.1', 80, 0, 0), 0)"
+    t0 = time.monotonic()
+    proc = subprocess.run([*loopback_namespace, sys.executable, "-c", lookup], capture_output=True, text=True)
+    assert proc.returncode == 1 and "name resolution" in proc.stderr, proc.stderr
+    assert time.monotonic() - t0 < 20.0  # no resolver timeout (5 s per try) on the way
 
 
 def test_the_loopback_check_flags_what_leaves_the_machine():

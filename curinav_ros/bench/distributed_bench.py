@@ -23,6 +23,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from contextlib import ExitStack
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -41,6 +42,7 @@ from curinav_ros.learning.distributed import (
     serve,
 )
 from curinav_ros.learning.processes import StopRequest
+from curinav_ros.learning.torchrun import LoopbackNetworkError, loopback_network
 from curinav_ros.learning.trainer import build_shared
 
 # torchrun without its DNS lookup of this host (curinav_ros/learning/torchrun.py)
@@ -81,13 +83,20 @@ def _run_job(workers: int, args: list[str], timeout_s: float) -> DistributedRate
             "-m", "curinav_ros.bench.distributed_bench", *args, "--result", str(result),
         ]  # fmt: skip
         env = {**os.environ, **{k: os.environ.get(k, v) for k, v in LOOPBACK_ENV.items()}}
-        proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-        try:
-            output, _ = proc.communicate(timeout=timeout_s)
-        except BaseException:  # a timeout or Ctrl-C: torchrun stops its processes on SIGTERM
-            proc.terminate()
-            proc.communicate(timeout=60)
-            raise
+        with ExitStack() as stack:
+            # In a namespace with only loopback where the system allows one: torch's
+            # c10d store asks the resolver for the name of ::ffff:127.0.0.1.
+            try:
+                cmd = [*stack.enter_context(loopback_network()), *cmd]
+            except LoopbackNetworkError:
+                pass
+            proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+            try:
+                output, _ = proc.communicate(timeout=timeout_s)
+            except BaseException:  # a timeout or Ctrl-C: torchrun stops its processes on SIGTERM
+                proc.terminate()
+                proc.communicate(timeout=60)
+                raise
         if proc.returncode != 0 or not result.is_file():
             tail = "\n".join(output.splitlines()[-15:])
             raise DistributedBenchError(f"torchrun exited with {proc.returncode}:\n{tail}")

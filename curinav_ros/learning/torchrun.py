@@ -12,13 +12,73 @@ loopback example) start torchrun through this module:
 Everything else is torchrun's own (``torch.distributed.run``), with the same
 arguments. Without ``--local-addr`` the name is ``socket.gethostname()``,
 which reads the kernel's host name and sends nothing.
+
+That is not the only lookup: torch's c10d store (the rendezvous, and the store
+the ranks meet at) names both ends of every connection with getnameinfo(), a
+reverse lookup of ``::ffff:127.0.0.1`` that no /etc/hosts answers, so the query
+goes to the resolver (C++, out of reach of a Python patch). ``loopback_network``
+gives such jobs a network namespace whose only interface is loopback: the query
+fails at once, nothing leaves the machine.
 """
 
 from __future__ import annotations
 
+import os
+import shutil
+import signal
 import socket
+import subprocess
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+
+
+class LoopbackNetworkError(RuntimeError):
+    """This system does not let this user make a network namespace."""
+
+
+# unshare(1) as root, else in a user namespace of its own (unprivileged).
+_UNSHARE_WAYS = (
+    (["--net"], ["--net"]),
+    (["--user", "--map-root-user", "--net"], ["--user", "--net", "--preserve-credentials"]),
+)
+
+
+@contextmanager
+def loopback_network() -> Iterator[list[str]]:
+    """A network namespace with only a loopback interface (up), for as long as
+    the context lasts. Yields the command prefix that runs a program in it
+    (``nsenter``); every program started with the prefix shares the one
+    loopback, and nothing they send can leave the machine. Needs unshare,
+    nsenter and ip (util-linux, iproute2) and root or unprivileged user
+    namespaces; raises LoopbackNetworkError naming what failed."""
+    missing = [tool for tool in ("unshare", "nsenter", "ip") if shutil.which(tool) is None]
+    if missing:
+        raise LoopbackNetworkError(f"loopback network: {', '.join(missing)} not found")
+    errors = []
+    for make, join in _UNSHARE_WAYS:
+        holder = subprocess.Popen(
+            ["unshare", *make, "--", "sh", "-c", "ip link set lo up && echo up && exec sleep 2147483647"],
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        if holder.stdout.readline().strip() == "up":
+            try:
+                yield ["nsenter", "-t", str(holder.pid), *join, "--"]
+            finally:
+                os.kill(holder.pid, signal.SIGKILL)
+                holder.wait()
+                holder.stdout.close()
+                holder.stderr.close()
+            return
+        holder.wait()
+        why = holder.stderr.read().strip() or f"exit {holder.returncode}"
+        errors.append(f"unshare {' '.join(make)}: {why}")
+        holder.stdout.close()
+        holder.stderr.close()
+    raise LoopbackNetworkError("loopback network: " + "; ".join(errors))
 
 
 def local_addr_from_args(argv: Sequence[str]) -> str | None:
