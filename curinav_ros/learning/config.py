@@ -200,14 +200,11 @@ class TrainConfig:
                 raise ConfigError(f"{where}: {name} has an invalid value {value!r}")
         self.sim.validate(f"{where}: sim")
         zscore_stats_for(self.network, self.sim, where)  # a bad statistics file fails here
-        for i, entry in enumerate(self.run.maps):
-            if isinstance(entry, str):
-                try:
-                    resolve_map_path(entry)
-                except MapError as exc:
-                    raise ConfigError(f"{where}: run.maps[{i}]: {exc}") from None
-        for i, entry in enumerate(self.run.validation_maps):
+        # map names and paths (generator specs were checked when parsed)
+        named = [("run.maps", i, e) for i, e in enumerate(self.run.maps) if isinstance(e, str)]
+        named += [("run.validation_maps", i, e) for i, e in enumerate(self.run.validation_maps)]
+        for key, i, entry in named:
             try:
                 resolve_map_path(entry)
             except MapError as exc:
-                raise ConfigError(f"{where}: run.validation_maps[{i}]: {exc}") from None
+                raise ConfigError(f"{where}: {key}[{i}]: {exc}") from None

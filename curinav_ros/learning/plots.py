@@ -184,14 +184,8 @@ def plot_episodes(
     (``goal_distance``, ``max_steps``, ``sensor``; report.evaluation_config)."""
     from curinav_ros.core.maps import load_map
     from curinav_ros.learning.checkpoint import build_models, load_checkpoint
-    from curinav_ros.learning.evaluation import (
-        evaluate,
-        fixed_test_set,
-        goal_distance_episodes,
-        map_source,
-        stored_geodesics,
-    )
-    from curinav_ros.learning.report import evaluation_config
+    from curinav_ros.learning.evaluation import evaluate, map_source, stored_geodesics
+    from curinav_ros.learning.report import evaluation_config, evaluation_episodes, step_cap_text
 
     if episodes < 1:
         raise ValueError(f"--episodes must be >= 1, got {episodes}")
@@ -199,10 +193,7 @@ def plot_episodes(
     model, _ = build_models(data)
     model.eval()
     sim = evaluation_config(data["train_config_obj"].sim, max_steps, sensor)
-    if goal_distance is not None:
-        eps = goal_distance_episodes(map_name, episodes, *goal_distance, sim)
-    else:
-        eps = fixed_test_set(map_name, episodes, sim)
+    eps = evaluation_episodes(map_name, episodes, sim, goal_distance)
     result = evaluate(model, map_name, eps, sim, record_paths=True, geodesic=stored_geodesics(map_name, eps))
 
     plt = _pyplot()
@@ -237,10 +228,7 @@ def plot_episodes(
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
-    k = sim.task.step_cap_per_geodesic
-    cap = f"cap max({sim.task.max_steps_eval}, {k:g} x geodesic / step)" if k > 0 else (
-        f"{sim.task.max_steps_eval}-step cap"
-    )
+    cap = step_cap_text(sim.task.max_steps_eval, sim.task.step_cap_per_geodesic)
     goals = "" if goal_distance is None else f", goals {goal_distance[0]:g}-{goal_distance[1]:g} m"
     ax.set_title(
         f"{Path(checkpoint).name} on {grid.name}: {len(eps)} test episodes{goals}\ngreedy, {cap}"

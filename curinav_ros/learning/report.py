@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from curinav_ros.core.config import SENSOR_PRESETS, RandomizationConfig, SimConfig
+from curinav_ros.core.task import Episode
 from curinav_ros.learning import heldout
 from curinav_ros.learning.checkpoint import (
     atomic_write_bytes,
@@ -95,13 +96,7 @@ class EvalReport:
         }
 
     def markdown(self) -> str:
-        if self.step_cap_per_geodesic > 0:
-            cap = (
-                f"step cap max({self.max_steps}, ceil({self.step_cap_per_geodesic:g} x geodesic / "
-                "forward step))"
-            )
-        else:
-            cap = f"{self.max_steps}-step cap"
+        cap = step_cap_text(self.max_steps, self.step_cap_per_geodesic)
         episodes = "fixed episode set"
         if self.goal_distance is not None:
             lo, hi = self.goal_distance
@@ -254,6 +249,24 @@ def distance_bands(label: str, results: list[EvalResult]) -> list[dict[str, Any]
     return out
 
 
+def step_cap_text(max_steps: int, step_cap_per_geodesic: float) -> str:
+    """How an evaluation caps its episodes, in words (reports and plot titles)."""
+    if step_cap_per_geodesic > 0:
+        return f"step cap max({max_steps}, ceil({step_cap_per_geodesic:g} x geodesic / forward step))"
+    return f"{max_steps}-step cap"
+
+
+def evaluation_episodes(
+    map_name: str, episodes: int, sim: SimConfig, goal_distance: tuple[float, float] | None = None
+) -> list[Episode]:
+    """The episodes `curinav evaluate` runs on ``map_name``: the first ``episodes``
+    of its fixed test set, or with ``goal_distance`` (lo, hi) its fixed set of
+    geodesic start-goal distances in that range (MapError if the map has none)."""
+    if goal_distance is not None:
+        return goal_distance_episodes(map_name, episodes, *goal_distance, sim)
+    return fixed_test_set(map_name, episodes, sim)
+
+
 def evaluate_checkpoint(
     checkpoint: str | Path,
     maps: list[str],
@@ -291,10 +304,8 @@ def evaluate_checkpoint(
         goal_distance=goal_distance,
     )
     names = heldout.expand(list(maps))
-    if goal_distance is not None:  # every map's range is checked before any evaluation runs
-        sets = [goal_distance_episodes(name, episodes, *goal_distance, sim) for name in names]
-    else:
-        sets = [fixed_test_set(name, episodes, sim) for name in names]
+    # every map's goal range is checked before any evaluation runs
+    sets = [evaluation_episodes(name, episodes, sim, goal_distance) for name in names]
     suite: dict[str, list[EvalResult]] = {}
     for k, (name, test_set) in enumerate(zip(names, sets, strict=True)):
         def step_progress(done: int, total: int, name: str = name, k: int = k) -> None:
