@@ -202,6 +202,41 @@ def test_curriculum_widens_the_goal_range_as_success_rises(tmp_path: Path) -> No
     assert np.nanmax(worker.sim.geodesic) <= 4.0 or np.isnan(worker.sim.geodesic).all()
 
 
+def test_a_resumed_run_goes_on_from_its_curriculum(tmp_path: Path) -> None:
+    """Each widening is counted; the checkpoint keeps the mean upper end of the
+    workers' goal ranges; a resumed run's workers start there (not at
+    curriculum.start_max), and progress.csv shows it."""
+    from curinav_ros.learning.trainer import Trainer
+
+    cfg = _config(tmp_path, workers=2)
+    cfg = replace(
+        cfg,
+        sim=replace(cfg.sim, task=replace(cfg.sim.task, goal_distance_min=0.5, goal_distance_max=6.0)),
+        curriculum=CurriculumConfig(enabled=True, start_max=1.5, step=1.0, success=0.5, window_episodes=10),
+    )
+    cfg.validate()
+    trainer = Trainer(cfg, tmp_path / "run")
+    assert trainer.worker_config.curriculum.start_max == 1.5
+    worker = Worker(0, trainer.worker_config, trainer.shared, seed=1)
+    worker._curriculum(10, 10)
+    worker._curriculum(10, 10)  # worker 0 at 3.5 m
+    Worker(1, trainer.worker_config, trainer.shared, seed=2)._curriculum(10, 10)  # worker 1 at 2.5 m
+    trainer._update_counters(0.0, 0.0)
+    assert trainer.counters["curriculum_max"] == 3.0
+    trainer.out.mkdir()
+    trainer._save()
+    resumed = Trainer(cfg, tmp_path / "run", resume=True)
+    assert resumed.worker_config.curriculum.start_max == 3.0
+    assert resumed.config.curriculum.start_max == 1.5  # the run's own config is unchanged
+    worker = Worker(0, resumed.worker_config, resumed.shared, seed=3)
+    assert worker.sim.sampler.goal_distance_range == (0.5, 3.0)
+    summary = {"reward_mean": 0.0, "steps_mean": 0.0, "success_pct": 0.0, "spl_pct": 0.0}
+    resumed._on_evaluation(0, 0, summary, resumed.shared.actor_critic.state_dict(), progress=False)
+    row = (tmp_path / "run" / "progress.csv").read_text().splitlines()
+    header, values = row[0].split(","), row[1].split(",")
+    assert float(values[header.index("goal_range_max")]) == 3.0
+
+
 def test_a_switch_keeps_the_curriculum_range(tmp_path: Path) -> None:
     cfg = _config(tmp_path, maps=["map1", "map3"], map_switch_episodes=2)
     cfg = replace(

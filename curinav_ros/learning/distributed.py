@@ -317,7 +317,7 @@ class DistributedTrainer(Trainer):
         previous = read_workers_file(self.out).get("workers", {}) if resume else {}
         self.server = ParameterServer(
             self.shared,
-            self.config,
+            self.worker_config,
             start_index=int(self.counters["starts"]),
             workers={int(r): dict(v) for r, v in previous.items()},
             on_hello=self._write_workers,

@@ -64,6 +64,7 @@ PROGRESS_FIELDS = [
     "train_episode_steps",  # mean length of those episodes
     "turn_ratio",  # turn actions / all actions in training
     "intrinsic_clip_ratio",  # transitions whose R_i was clipped / all
+    "goal_range_max",  # the curriculum's upper end of the goal range (m), mean over workers
 ]
 # The TensorBoard scalars besides the progress.csv columns: per-update means of
 # the losses since the previous row (worker.COUNTS holds their sums).
@@ -213,6 +214,7 @@ class Trainer:
             "wall_seconds": 0.0,
             "starts": 0,
             "lr_scale": 1.0,  # a3c.lr_drop_factor once the drop happened
+            "curriculum_max": 0.0,  # the goal-range curriculum's mean upper end (m); 0: not begun
         }
         self.best_success = -1.0
         saved = None
@@ -229,6 +231,16 @@ class Trainer:
         if workers is not None:
             config = replace(config, run=replace(config.run, workers=int(workers)))
         self.config = config
+        # The goal-range curriculum goes on where the saved run left it (the mean
+        # of its workers' upper ends), not from curriculum.start_max again.
+        self.curriculum_start = 0.0
+        self.worker_config = config
+        if config.curriculum.enabled:
+            start = min(config.curriculum.start_max, config.sim.task.goal_distance_max)
+            self.curriculum_start = max(start, float(self.counters["curriculum_max"]))
+            curriculum = replace(config.curriculum, start_max=self.curriculum_start)
+            self.worker_config = replace(config, curriculum=curriculum)
+            self.counters["curriculum_max"] = self.curriculum_start
         self.shared = build_shared(config)
         if saved is not None:
             built = self.shared.actor_critic.spec.to_dict()
@@ -286,6 +298,15 @@ class Trainer:
         self.counters["wall_seconds"] = wall0 + time.monotonic() - t0
         for key in ("env_steps", "updates", "episodes"):
             self.counters[key] = int(totals[key])
+        if self.curriculum_start > 0.0:
+            self.counters["curriculum_max"] = self._goal_range_max(totals)
+
+    def _goal_range_max(self, totals: dict[str, float]) -> float:
+        """The curriculum's upper end of the goal range, mean over the workers of
+        this start (each widens by curriculum.step, up to goal_distance_max)."""
+        cfg = self.config
+        widened = cfg.curriculum.step * totals["curriculum_widenings"] / cfg.run.workers
+        return min(self.curriculum_start + widened, cfg.sim.task.goal_distance_max)
 
     # -- the run -----------------------------------------------------------------
     def _worker_processes(self, ctx: mp.context.BaseContext, start_index: int) -> list[mp.Process]:
@@ -295,7 +316,7 @@ class Trainer:
         return [
             ctx.Process(
                 target=worker_process,
-                args=(rank, cfg, self.shared, worker_seed(cfg, start_index, rank)),
+                args=(rank, self.worker_config, self.shared, worker_seed(cfg, start_index, rank)),
                 daemon=True,
             )
             for rank in range(cfg.run.workers)
@@ -412,6 +433,7 @@ class Trainer:
             "train_episode_steps": st["episode_steps"] / ended if ended else math.nan,
             "turn_ratio": st["turns"] / ent_n if ent_n else math.nan,
             "intrinsic_clip_ratio": st["intrinsic_clipped"] / ri_n if ri_n else math.nan,
+            "goal_range_max": self._goal_range_max(totals) if self.curriculum_start > 0.0 else math.nan,
         }
         self._append_progress(row)
         if self.tensorboard is not None:

@@ -43,6 +43,7 @@ COUNTS = (
     "intrinsic_clipped",  # transitions whose R_i hit icm.intrinsic_clip
     "episode_steps",  # summed length of the ended training episodes
     "turns",  # turn actions taken (a turn in place costs r_position)
+    "curriculum_widenings",  # times a worker widened its goal range (curriculum.step each)
     # per-update losses, summed (divide by "updates"): for --tensorboard
     "policy_loss_sum",
     "value_loss_sum",
@@ -296,6 +297,7 @@ class Worker:
         if self._window[1] >= cur.success * self._window[0] and self.curriculum_max < task.goal_distance_max:
             self.curriculum_max = min(self.curriculum_max + cur.step, task.goal_distance_max)
             self.sim.sampler.set_goal_distance_range(task.goal_distance_min, self.curriculum_max)
+            self.counts[_C["curriculum_widenings"]] += 1
         self._window = [0, 0]
 
     def switch_map_if_due(self) -> bool:
