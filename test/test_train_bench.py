@@ -46,3 +46,22 @@ def test_bench_train_breakdown_cli(capsys):
     assert lines[header].split()[2:] == ["simulator", "forward", "icm", "backward", "optimizer", "sync",
                                          "other", "total"]  # fmt: skip
     assert lines[header + 1].split()[0] == "2"
+
+
+def test_bench_startup_cli_times_both_start_methods(capsys):
+    """`curinav bench train --startup`: one worker, once per start method; each
+    time is positive and the fork server is gone afterwards."""
+    import multiprocessing.forkserver
+
+    from curinav_ros.cli.main import main
+
+    code = main(["bench", "train", "--config", "icm_entropy_fast", "--startup", "--settings", "1x2",
+                 "--repeats", "1"])  # fmt: skip
+    out = capsys.readouterr().out
+    assert code == 0, out
+    for method in ("forkserver", "spawn"):
+        line = next(line for line in out.splitlines() if line.strip().startswith(f"{method}:"))
+        assert float(line.split("median")[1].split("s")[0]) > 0, line
+    assert multiprocessing.forkserver._forkserver._forkserver_pid is None
+    assert main(["bench", "train", "--startup", "--repeats", "0"]) != 0
+    assert "--repeats must be >= 1, got 0" in capsys.readouterr().err

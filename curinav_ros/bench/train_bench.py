@@ -8,10 +8,16 @@ warm-up (process start, numba cache load, every worker's first update) the
 shared counters are read twice, ``seconds`` apart.
 
 ``env_steps`` counts robot-steps (K x B per update), as in progress.csv.
+
+``bench_startup`` times the other end: how long W workers take from their
+start to their first update, started by the trainer's fork server and by
+plain spawn, alternating.
 """
 
 from __future__ import annotations
 
+import multiprocessing
+import multiprocessing.forkserver
 import os
 import time
 from dataclasses import dataclass, replace
@@ -22,7 +28,7 @@ import torch
 from curinav_ros.learning.config import TrainConfig
 from curinav_ros.learning.processes import child_context, describe_exit, start_children, stop_children
 from curinav_ros.learning.trainer import build_shared
-from curinav_ros.learning.worker import PHASES, Worker, worker_process
+from curinav_ros.learning.worker import COUNTS, PHASES, Worker, worker_process
 
 # (workers, robots per worker B): the settings `curinav bench train` measures.
 DEFAULT_SETTINGS = [(1, 1), (2, 1), (2, 16), (2, 64)]
@@ -147,6 +153,54 @@ def bench_train(
         bench_setting(config, w, b, seconds=seconds, warmup_s=warmup_s)
         for w, b in (settings or DEFAULT_SETTINGS)
     ]
+
+
+START_METHODS = ("forkserver", "spawn")
+
+
+def startup_seconds(config: TrainConfig, workers: int, start_method: str, timeout_s: float = 300.0) -> float:
+    """Seconds from choosing the start method to every one of ``workers`` workers
+    having done its first update. "forkserver" is the trainer's child_context
+    (a new fork server each time, so its own start and imports are counted);
+    "spawn" starts each worker as a fresh interpreter."""
+    if start_method not in START_METHODS:
+        raise ValueError(f"start method must be one of {', '.join(START_METHODS)}, got {start_method!r}")
+    config = replace(config, run=replace(config.run, workers=workers))
+    shared = build_shared(config)
+    t0 = time.perf_counter()
+    ctx = child_context() if start_method == "forkserver" else multiprocessing.get_context("spawn")
+    procs = [
+        ctx.Process(target=worker_process, args=(rank, config, shared, rank + 1), daemon=True)
+        for rank in range(workers)
+    ]
+    try:
+        start_children(procs)
+        while int((shared.counts[:workers, COUNTS.index("updates")] > 0).sum()) < workers:
+            _check_alive(procs)
+            if time.perf_counter() - t0 > timeout_s:
+                raise BenchError(f"workers did not finish a first update within {timeout_s:g} s")
+            time.sleep(0.01)
+        seconds = time.perf_counter() - t0
+    finally:
+        shared.request_stop()
+        stop_children(procs)
+        if start_method == "forkserver":
+            multiprocessing.forkserver._forkserver._stop()  # the next measurement starts its own
+    return seconds
+
+
+def bench_startup(
+    config_path: str | Path, workers: int = 3, repeats: int = 3, map_name: str | None = None
+) -> dict[str, list[float]]:
+    """``startup_seconds`` of each start method, ``repeats`` times, alternating."""
+    config = TrainConfig.from_yaml(config_path)
+    if map_name is not None:
+        config = replace(config, run=replace(config.run, map=map_name))
+    times: dict[str, list[float]] = {m: [] for m in START_METHODS}
+    for _ in range(repeats):
+        for method in START_METHODS:
+            times[method].append(startup_seconds(config, workers, method))
+    return times
 
 
 def load_note() -> str:

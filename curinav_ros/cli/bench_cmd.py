@@ -120,6 +120,15 @@ def _add_train(parser: argparse.ArgumentParser) -> None:
         "--updates", type=int, default=200, help="--breakdown: updates timed per setting (default 200)"
     )
     parser.add_argument(
+        "--startup",
+        action="store_true",
+        help="instead: seconds until every worker of the first --settings has done its first update, "
+        "started by the trainer's fork server and by spawn, alternating --repeats times",
+    )
+    parser.add_argument(
+        "--repeats", type=int, default=3, help="--startup: measurements per start method (default 3)"
+    )
+    parser.add_argument(
         "--backend",
         choices=("local", "distributed"),
         default="local",
@@ -160,6 +169,8 @@ def _run_train(args: argparse.Namespace) -> int:
     path = resolve_train_config(args.config)
     if args.breakdown:
         return _run_breakdown(path, sorted({b for _, b in settings}), args)
+    if args.startup:
+        return _run_startup(path, settings[0][0], args)
     if args.backend == "distributed":
         return _run_train_distributed(path, settings, args)
     print(
@@ -172,6 +183,21 @@ def _run_train(args: argparse.Namespace) -> int:
         (r,) = bench_train(path, [(w, b)], seconds=args.seconds, warmup_s=args.warmup, map_name=args.map)
         print(f"  {w:>7}  {b:>4}  {r.env_steps_per_s:>12,.0f}  {r.updates_per_s:>10,.2f}", flush=True)
     print("  (env steps = robot-steps: K x B per update, as in progress.csv)")
+    return 0
+
+
+def _run_startup(path: Path, workers: int, args: argparse.Namespace) -> int:
+    from curinav_ros.bench.train_bench import bench_startup, load_note
+
+    if args.repeats < 1:
+        raise ValueError(f"--repeats must be >= 1, got {args.repeats}")
+    head = f"curinav bench train --startup: {path.name}, {workers} workers, {args.repeats} x each"
+    print(f"{head}; {load_note()}", flush=True)
+    times = bench_startup(path, workers=workers, repeats=args.repeats, map_name=args.map)
+    for method, values in times.items():
+        runs = " ".join(f"{v:.2f}" for v in values)
+        median = sorted(values)[len(values) // 2]
+        print(f"  {method:>10}: median {median:6.2f} s to every first update  ({runs})")
     return 0
 
 
