@@ -15,6 +15,7 @@ import signal
 import subprocess
 import sys
 import time
+import warnings
 from pathlib import Path
 
 import pytest
@@ -25,7 +26,7 @@ from curinav_ros.learning.checkpoint import build_models, load_checkpoint
 from curinav_ros.learning.config import TrainConfig
 from curinav_ros.learning.distributed import read_workers_file
 from curinav_ros.learning.evaluation import evaluate, generate_episodes
-from curinav_ros.learning.torchrun import loopback_network
+from curinav_ros.learning.torchrun import LoopbackNetworkError, loopback_network
 from curinav_ros.learning.trainer import PROGRESS_FIELDS, Trainer, build_shared
 
 # torchrun without its DNS lookup of this host (curinav_ros/learning/torchrun.py)
@@ -41,10 +42,17 @@ ENV = {"TP_SOCKET_IFNAME": "lo", "GLOO_SOCKET_IFNAME": "lo", "OMP_NUM_THREADS": 
 
 @pytest.fixture(scope="module", autouse=True)
 def loopback_namespace():
-    with loopback_network() as prefix:
-        IN_LOOPBACK[:] = prefix
-        yield prefix
-        IN_LOOPBACK.clear()
+    """The namespace's command prefix, or None where the system allows none (no
+    root, no user namespaces): the jobs then run on the host's loopback and the
+    socket check still applies, but the resolver may see c10d's lookups."""
+    try:
+        with loopback_network() as prefix:
+            IN_LOOPBACK[:] = prefix
+            yield prefix
+            IN_LOOPBACK.clear()
+    except LoopbackNetworkError as exc:
+        warnings.warn(f"distributed tests on the host network: {exc}", stacklevel=1)
+        yield None
 
 
 @pytest.fixture(scope="module")
@@ -357,6 +365,8 @@ def test_a_dead_server_ends_the_other_machines_workers(box_map, tmp_path):
 def test_the_jobs_network_has_only_loopback_and_no_resolver(loopback_namespace):
     """In the namespace the reverse lookup that c10d makes of every connection
     fails at once instead of asking the resolver."""
+    if loopback_namespace is None:
+        pytest.skip("this system allows no network namespace (needs root or user namespaces)")
     links = subprocess.run([*loopback_namespace, "ip", "-o", "link"], capture_output=True, text=True)
     assert [line.split(":")[1].strip() for line in links.stdout.splitlines()] == ["lo"], links.stdout
     lookup = "import socket; socket.getnameinfo(('::ffff:127.0.0.1', 80, 0, 0), 0)"
