@@ -27,8 +27,8 @@ import torch
 
 from curinav_ros.learning.config import TrainConfig
 from curinav_ros.learning.processes import child_context, describe_exit, start_children, stop_children
-from curinav_ros.learning.trainer import build_shared
-from curinav_ros.learning.worker import COUNTS, PHASES, Worker, worker_process
+from curinav_ros.learning.trainer import build_shared, worker_seed
+from curinav_ros.learning.worker import COUNTS, PHASES, SharedTraining, Worker, worker_process
 
 # (workers, robots per worker B): the settings `curinav bench train` measures.
 DEFAULT_SETTINGS = [(1, 1), (2, 1), (2, 16), (2, 64)]
@@ -61,23 +61,10 @@ def bench_setting(
     config = replace(config, run=replace(config.run, workers=workers, robots_per_worker=robots_per_worker))
     config.validate("bench train")
     shared = build_shared(config)
-    ctx = child_context()
-    procs = [
-        ctx.Process(
-            target=worker_process,
-            args=(rank, config, shared, (config.run.seed * 1_000_003 + rank) % (2**31)),
-            daemon=True,
-        )
-        for rank in range(workers)
-    ]
+    procs = _worker_processes(child_context(), config, shared)
     try:
         start_children(procs)
-        deadline = time.monotonic() + start_timeout_s
-        while shared.total("updates") < workers:  # every worker has compiled / warmed up once
-            _check_alive(procs)
-            if time.monotonic() > deadline:
-                raise BenchError(f"workers did not finish a first update within {start_timeout_s:g} s")
-            time.sleep(0.05)
+        _wait_for_first_updates(procs, shared, start_timeout_s)
         _sleep_watching(procs, warmup_s)
         s0, u0, t0 = shared.total("env_steps"), shared.total("updates"), time.perf_counter()
         _sleep_watching(procs, seconds)
@@ -126,6 +113,31 @@ def bench_breakdown(
     return TrainBreakdown(robots_per_worker, config.a3c.rollout_steps, updates, env_steps, seconds, phases)
 
 
+def _worker_processes(
+    ctx: multiprocessing.context.BaseContext, config: TrainConfig, shared: SharedTraining
+) -> list:
+    """config.run.workers worker processes (not started), with the seeds of a
+    run's first start, as the trainer makes them."""
+    return [
+        ctx.Process(
+            target=worker_process, args=(rank, config, shared, worker_seed(config, 0, rank)), daemon=True
+        )
+        for rank in range(config.run.workers)
+    ]
+
+
+def _wait_for_first_updates(procs: list, shared: SharedTraining, timeout_s: float) -> None:
+    """Until every worker has done its first update (process start, imports,
+    numba cache load); BenchError if one dies or ``timeout_s`` passes."""
+    updates = shared.counts[: len(procs), COUNTS.index("updates")]
+    deadline = time.monotonic() + timeout_s
+    while int((updates > 0).sum()) < len(procs):
+        _check_alive(procs)
+        if time.monotonic() > deadline:
+            raise BenchError(f"workers did not finish a first update within {timeout_s:g} s")
+        time.sleep(0.01)
+
+
 def _check_alive(procs: list) -> None:
     for rank, p in enumerate(procs):
         if p.exitcode is not None:
@@ -169,17 +181,10 @@ def startup_seconds(config: TrainConfig, workers: int, start_method: str, timeou
     shared = build_shared(config)
     t0 = time.perf_counter()
     ctx = child_context() if start_method == "forkserver" else multiprocessing.get_context("spawn")
-    procs = [
-        ctx.Process(target=worker_process, args=(rank, config, shared, rank + 1), daemon=True)
-        for rank in range(workers)
-    ]
+    procs = _worker_processes(ctx, config, shared)
     try:
         start_children(procs)
-        while int((shared.counts[:workers, COUNTS.index("updates")] > 0).sum()) < workers:
-            _check_alive(procs)
-            if time.perf_counter() - t0 > timeout_s:
-                raise BenchError(f"workers did not finish a first update within {timeout_s:g} s")
-            time.sleep(0.01)
+        _wait_for_first_updates(procs, shared, timeout_s)
         seconds = time.perf_counter() - t0
     finally:
         shared.request_stop()
