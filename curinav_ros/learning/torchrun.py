@@ -23,9 +23,7 @@ fails at once, nothing leaves the machine.
 
 from __future__ import annotations
 
-import os
 import shutil
-import signal
 import socket
 import subprocess
 import sys
@@ -57,27 +55,22 @@ def loopback_network() -> Iterator[list[str]]:
         raise LoopbackNetworkError(f"loopback network: {', '.join(missing)} not found")
     errors = []
     for make, join in _UNSHARE_WAYS:
-        holder = subprocess.Popen(
+        # Popen's exit closes the pipes and waits for the holder.
+        with subprocess.Popen(
             ["unshare", *make, "--", "sh", "-c", "ip link set lo up && echo up && exec sleep 2147483647"],
             stdin=subprocess.DEVNULL,
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
             text=True,
-        )
-        if holder.stdout.readline().strip() == "up":
-            try:
-                yield ["nsenter", "-t", str(holder.pid), *join, "--"]
-            finally:
-                os.kill(holder.pid, signal.SIGKILL)
-                holder.wait()
-                holder.stdout.close()
-                holder.stderr.close()
-            return
-        holder.wait()
-        why = holder.stderr.read().strip() or f"exit {holder.returncode}"
+        ) as holder:
+            if holder.stdout.readline().strip() == "up":
+                try:
+                    yield ["nsenter", "-t", str(holder.pid), *join, "--"]
+                finally:
+                    holder.kill()
+                return
+            why = holder.stderr.read().strip() or f"exit {holder.wait()}"
         errors.append(f"unshare {' '.join(make)}: {why}")
-        holder.stdout.close()
-        holder.stderr.close()
     raise LoopbackNetworkError("loopback network: " + "; ".join(errors))
 
 
