@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -17,15 +18,16 @@ import pytest
 import yaml
 from conftest import box, write_map
 
+from curinav_ros.cli.main import main
 from curinav_ros.learning.checkpoint import load_checkpoint
 from curinav_ros.learning.config import TrainConfig
-from curinav_ros.learning.report import evaluate_checkpoint
 from curinav_ros.learning.reproduce import (
     PAPER_VARIANTS,
     TEST_MAPS,
     Campaign,
     mean_ci,
     variant_config,
+    verify_published,
     write_tables,
 )
 from curinav_ros.resources import config_dir
@@ -106,9 +108,6 @@ def test_campaign_publishes_each_pair_and_skips_finished_ones(box_map, tmp_path)
         assert data["optim_actor_critic"] is None and data["icm"] is None  # weights only
         published = json.loads((results / "models" / f"{name}_eval.json").read_text())
         assert [row["map"] for row in published["maps"]] == TEST_MAPS
-        # re-evaluating the committed model gives its JSON exactly
-        again = evaluate_checkpoint(model, TEST_MAPS, episodes=3).to_dict()
-        assert json.loads(json.dumps(again)) == published
         for file in ("config.yaml", "progress.csv"):
             assert (results / "paper_runs" / name / file).is_file()
     assert load_checkpoint(results / "models" / "a3c_minus_nolstm_s1.pt")["network"]["use_lstm"] is False
@@ -129,6 +128,21 @@ def test_campaign_publishes_each_pair_and_skips_finished_ones(box_map, tmp_path)
     assert all(p.read_bytes() == data for p, data in before.items())
     write_tables(results)  # = `curinav reproduce --tables-only`
     assert all(p.read_bytes() == data for p, data in before.items())
+
+    # `curinav reproduce --verify`: re-evaluating every published model gives its JSON exactly
+    # (moved elsewhere: the checkpoint field, where it was evaluated, is not compared)
+    moved = tmp_path / "moved"
+    shutil.copytree(results, moved)
+    assert main(["reproduce", "--verify", "--results", str(moved)]) == 0
+    # ... and one changed number is found, in that pair only
+    path = moved / "models" / "icm_entropy_s2_eval.json"
+    doc = json.loads(path.read_text())
+    doc["maps"][2]["steps_mean"] += 0.5
+    path.write_text(json.dumps(doc))
+    messages.clear()
+    assert verify_published(moved, say=messages.append) == ["icm_entropy_s2"]
+    assert len(messages) == 3 and sum("DIFFERS" in m for m in messages) == 1
+    assert main(["reproduce", "--verify", "--results", str(moved), "--seeds", "2"]) == 1
 
 
 def test_campaign_stopped_by_timeout_resumes_where_it_was(box_map, tmp_path):

@@ -7,7 +7,8 @@ from pathlib import Path
 
 from curinav_ros.cli.train_cmd import DEFAULT_CONFIG, resolve_train_config
 
-DEFAULT_BUDGET = 10_000_000  # env steps per run
+DEFAULT_BUDGET = 24_000_000  # env steps per run: past the 12-21 M at which icm_entropy_fast solves map1
+DEFAULT_SEEDS = [1, 2, 3]
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -28,7 +29,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         "--results", type=Path, default=Path("docs/results"), help="published files (default %(default)s)"
     )
     p.add_argument("--variants", nargs="+", default=None, help="default: all eight of Table I")
-    p.add_argument("--seeds", nargs="+", type=int, default=[1, 2, 3], help="default: 1 2 3")
+    p.add_argument("--seeds", nargs="+", type=int, default=None, help="default: 1 2 3")
     p.add_argument(
         "--budget-env-steps", type=int, default=DEFAULT_BUDGET, help="env steps per run (default %(default)s)"
     )
@@ -39,14 +40,32 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--episodes", type=int, default=300, help="test episodes per map (default %(default)s)")
     p.add_argument("--tables-only", action="store_true", help="only rewrite the tables from --results")
+    p.add_argument(
+        "--verify",
+        action="store_true",
+        help="re-evaluate the published models under --results (those of --variants/--seeds if given) "
+        "and compare with their evaluation JSON; exit status 1 if any differs",
+    )
     p.add_argument("--quiet", action="store_true", help="no training progress lines")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from curinav_ros.learning.config import TrainConfig
-    from curinav_ros.learning.reproduce import PAPER_VARIANTS, Campaign, variant_config, write_tables
+    from curinav_ros.learning.reproduce import (
+        PAPER_VARIANTS,
+        Campaign,
+        variant_config,
+        verify_published,
+        write_tables,
+    )
 
+    seeds = args.seeds if args.seeds is not None else DEFAULT_SEEDS
+    if args.verify:
+        names = None
+        if args.variants is not None or args.seeds is not None:
+            names = [f"{v}_s{s}" for v in (args.variants or PAPER_VARIANTS) for s in seeds]
+        return 1 if verify_published(args.results, names) else 0
     if args.tables_only:
         for path in write_tables(args.results):
             print(f"wrote {path}")
@@ -63,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
         out=args.out,
         results=args.results,
         variants=variants,
-        seeds=args.seeds,
+        seeds=seeds,
         budget_env_steps=args.budget_env_steps,
         base=base,
         episodes=args.episodes,

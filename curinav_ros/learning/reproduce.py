@@ -149,11 +149,43 @@ class Campaign:
         for file in ("config.yaml", "progress.csv"):
             data = (run_dir / file).read_bytes()
             atomic_write_bytes(evidence / file, lambda f, data=data: f.write(data))
-        report = evaluate_checkpoint(model, TEST_MAPS, episodes=self.episodes)
-        text = json.dumps(report.to_dict(), indent=2) + "\n"
+        doc = evaluate_published(model, self.episodes)
+        text = json.dumps(doc, indent=2) + "\n"
         atomic_write_bytes(self.eval_json(name), lambda f: f.write(text.encode()))
-        row = report.rows[0]
-        self.say(f"{name}: published; map1 test success {row['success_pct']:.1f} %")
+        self.say(f"{name}: published; map1 test success {doc['maps'][0]['success_pct']:.1f} %")
+
+
+def evaluate_published(model: Path, episodes: int) -> dict:
+    """The evaluation JSON of a published model: the test sets of map1-map4, as
+    ``curinav evaluate`` writes it (round-tripped through JSON, so NaN is null)."""
+    return json.loads(json.dumps(evaluate_checkpoint(model, TEST_MAPS, episodes=episodes).to_dict()))
+
+
+def verify_published(
+    results: Path, names: list[str] | None = None, say: Callable[[str], None] = print
+) -> list[str]:
+    """Re-evaluate published models (all, or those in ``names``) and compare with their
+    committed JSON; returns the names whose evaluation differs. The ``checkpoint`` field
+    is where the model was when it was evaluated and is not compared."""
+    differ = []
+    paths = sorted((results / "models").glob("*_s*_eval.json"))
+    if names is not None:
+        paths = [p for p in paths if p.name[: -len("_eval.json")] in names]
+    if not paths:
+        raise FileNotFoundError(f"{results / 'models'}: no published runs to verify (*_sSEED_eval.json)")
+    for path in paths:
+        name = path.name[: -len("_eval.json")]
+        committed = json.loads(path.read_text())
+        episodes = {row["episodes"] for row in committed["maps"]}
+        if len(episodes) != 1:
+            raise ValueError(f"{path}: maps were evaluated on different episode counts {sorted(episodes)}")
+        fresh = evaluate_published(results / "models" / f"{name}.pt", episodes.pop())
+        fresh["checkpoint"] = committed.get("checkpoint")
+        same = fresh == committed
+        if not same:
+            differ.append(name)
+        say(f"{name}: {'the same' if same else 'DIFFERS from ' + str(path)}")
+    return differ
 
 
 # -- tables and figure from the published files ----------------------------------------------
