@@ -66,6 +66,39 @@ def test_plot_groups_runs_by_variant(tmp_path, capsys, monkeypatch):
     assert tuple(bands[0].get_facecolor()[0][:3]) == pytest.approx(matplotlib.colors.to_rgb(icm.get_color()))
 
 
+def test_plot_columns_one_panel_each(tmp_path, monkeypatch):
+    """`--columns`: any progress.csv columns, one panel per column with its own values."""
+    run = fake_run(tmp_path / "r", "icm_entropy_paper", [0, 1000, 2000])
+    lines = (run / "progress.csv").read_text().splitlines()
+    head = lines[0].split(",")
+    for i, value in ((1, "0.5"), (2, "0.9"), (3, "0.7")):  # turn_ratio per evaluation
+        row = lines[i].split(",")
+        row[head.index("turn_ratio")] = value
+        lines[i] = ",".join(row)
+    (run / "progress.csv").write_text("\n".join(lines) + "\n")
+    figures = []
+    real_save = plots._save
+    monkeypatch.setattr(plots, "_save", lambda fig, out, dpi: figures.append(fig) or real_save(fig, out, dpi))
+    out = tmp_path / "diag.png"
+    columns = ["success_ratio", "turn_ratio", "avg_steps"]
+    assert main(["plot", str(run), "-o", str(out), "--columns", *columns]) == 0
+    (fig,) = figures
+    shown = [ax for ax in fig.axes if ax.get_visible()]
+    assert [ax.get_ylabel() for ax in shown] == [plots.COLUMN_LABELS[c] for c in columns]
+    x, y = shown[1].get_lines()[0].get_data()
+    np.testing.assert_allclose(y, np.interp(x, [0, 1000, 2000], [0.5, 0.9, 0.7]))
+    x, y = shown[2].get_lines()[0].get_data()
+    np.testing.assert_allclose(y, 400 - x / 100)
+
+
+def test_plot_unknown_column_is_a_clear_error(tmp_path, capsys):
+    run = fake_run(tmp_path / "r", "v", [0, 10])
+    assert main(["plot", str(run), "-o", str(tmp_path / "c.png"), "--columns", "avg_reward", "nope"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "missing column(s) nope" in err
+    assert not (tmp_path / "c.png").exists()
+
+
 def test_aggregate_bands(tmp_path):
     offsets = [0.0, 1.0, 5.0]
     runs = [read_run(fake_run(tmp_path / f"r{i}", "v", [0, 1000, 2000], o)) for i, o in enumerate(offsets)]

@@ -19,6 +19,14 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("runs", nargs="+", type=Path, help="run directories written by `curinav train`")
     p.add_argument("-o", "--output", required=True, type=Path, help="image file (.png, .pdf, ...)")
     p.add_argument("--dpi", type=int, default=150, help="image resolution (default %(default)s)")
+    p.add_argument(
+        "--columns",
+        nargs="+",
+        default=None,
+        metavar="COLUMN",
+        help="progress.csv columns to plot, one panel each (default: avg_reward avg_steps, the "
+        "paper's Fig. 4; e.g. success_ratio turn_ratio intrinsic_clip_ratio mean_intrinsic_reward)",
+    )
     p.set_defaults(func=run_plot)
 
     e = subparsers.add_parser(
@@ -39,9 +47,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run_plot(args: argparse.Namespace) -> int:
-    from curinav_ros.learning.plots import plot_curves
+    from curinav_ros.learning.plots import FIG4_COLUMNS, plot_curves
 
-    print(f"wrote {plot_curves(args.runs, args.output, dpi=args.dpi)}")
+    columns = tuple(args.columns) if args.columns else FIG4_COLUMNS
+    print(f"wrote {plot_curves(args.runs, args.output, dpi=args.dpi, columns=columns)}")
     return 0
 
 

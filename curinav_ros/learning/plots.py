@@ -20,17 +20,30 @@ GRID_POINTS = 200
 OUTCOME_COLOURS = {"success": "tab:green", "collision": "tab:red", "timeout": "tab:orange"}
 
 
+FIG4_COLUMNS = ("avg_reward", "avg_steps")  # the paper's Fig. 4
+# axis labels of the progress.csv columns most often plotted; others are labelled by name
+COLUMN_LABELS = {
+    "avg_reward": "average reward",
+    "avg_steps": "average steps",
+    "success_ratio": "validation success",
+    "turn_ratio": "turn actions / all (training)",
+    "intrinsic_clip_ratio": "clipped R_i / all (training)",
+    "mean_intrinsic_reward": "mean intrinsic reward",
+    "train_success_ratio": "training-episode success",
+    "policy_entropy": "policy entropy",
+}
+
+
 @dataclass
 class RunCurve:
     path: Path
     variant: str
     env_steps: np.ndarray
-    avg_reward: np.ndarray
-    avg_steps: np.ndarray
+    columns: dict[str, np.ndarray]  # progress.csv column -> values, in env-steps order
 
 
-def read_run(run_dir: str | Path) -> RunCurve:
-    """A run directory's progress.csv (and the variant name from its config.yaml)."""
+def read_run(run_dir: str | Path, columns: tuple[str, ...] = FIG4_COLUMNS) -> RunCurve:
+    """``columns`` of a run directory's progress.csv (and the variant name from its config.yaml)."""
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
         raise FileNotFoundError(f"{run_dir}: no such run directory")
@@ -39,7 +52,7 @@ def read_run(run_dir: str | Path) -> RunCurve:
         raise FileNotFoundError(f"{run_dir}: no progress.csv (not a `curinav train` run directory?)")
     with progress.open(newline="") as f:
         rows = list(csv.DictReader(f))
-    needed = ("env_steps", "avg_reward", "avg_steps")
+    needed = ("env_steps", *columns)
     if not rows:
         raise ValueError(f"{progress}: no evaluations recorded yet (header only or empty)")
     missing = [k for k in needed if k not in rows[0]]
@@ -59,7 +72,7 @@ def read_run(run_dir: str | Path) -> RunCurve:
             raise ValueError(f"{config}: not valid YAML: {exc}") from None
         if isinstance(doc, dict) and doc.get("variant"):
             variant = str(doc["variant"])
-    return RunCurve(run_dir, variant, *(cols[k][order] for k in needed))
+    return RunCurve(run_dir, variant, cols["env_steps"][order], {k: cols[k][order] for k in columns})
 
 
 def group_runs(runs: list[RunCurve]) -> OrderedDict[str, list[RunCurve]]:
@@ -81,7 +94,7 @@ def aggregate(runs: list[RunCurve], key: str, points: int = GRID_POINTS) -> tupl
         lo = min(float(r.env_steps[0]) for r in runs)
         hi = max(float(r.env_steps[-1]) for r in runs)
     grid = np.linspace(lo, hi, points) if hi > lo else np.array([lo])
-    ys = np.stack([np.interp(grid, r.env_steps, getattr(r, key)) for r in runs])
+    ys = np.stack([np.interp(grid, r.env_steps, r.columns[key]) for r in runs])
     mean = ys.mean(axis=0)
     n = len(runs)
     if n >= 3:
@@ -125,28 +138,35 @@ def _save(fig, output: str | Path, dpi: int) -> Path:
     return output
 
 
-def plot_curves(run_dirs: list[str | Path], output: str | Path, dpi: int = 150) -> Path:
-    """Average reward and average steps of the periodic evaluations against env
-    steps, one line and band per variant (runs grouped by config.yaml's variant)."""
+def plot_curves(
+    run_dirs: list[str | Path], output: str | Path, dpi: int = 150, columns: tuple[str, ...] = FIG4_COLUMNS
+) -> Path:
+    """``columns`` of the periodic evaluations (default: average reward and average
+    steps, the paper's Fig. 4) against env steps, one panel per column and one line
+    and band per variant (runs grouped by config.yaml's variant)."""
     if not run_dirs:
         raise ValueError("no run directories given")
-    groups = group_runs([read_run(d) for d in run_dirs])
+    if not columns:
+        raise ValueError("no columns to plot")
+    groups = group_runs([read_run(d, columns) for d in run_dirs])
     plt = _pyplot()
-    fig, axes = plt.subplots(1, 2, figsize=(11.0, 4.2))
+    rows = math.ceil(len(columns) / 2)
+    fig, axes = plt.subplots(rows, min(2, len(columns)), figsize=(11.0, 4.2 * rows), squeeze=False)
+    axes = axes.ravel()
+    for ax in axes[len(columns) :]:
+        ax.set_visible(False)
     colours = plt.get_cmap("tab10")
-    bands = set()
     for k, (variant, runs) in enumerate(groups.items()):
         c = colours(k % 10)
-        for ax, key in zip(axes, ("avg_reward", "avg_steps"), strict=True):
+        for ax, key in zip(axes, columns, strict=False):
             grid, mean, low, high, band = aggregate(runs, key)
             label = f"{variant} (n={len(runs)}; {band})"
             ax.plot(grid, mean, color=c, lw=1.6, label=label)
             if len(runs) > 1:
                 ax.fill_between(grid, low, high, color=c, alpha=0.2, lw=0)
-            bands.add(band)
-    for ax, ylabel in zip(axes, ("average reward", "average steps"), strict=True):
+    for ax, key in zip(axes, columns, strict=False):
         ax.set_xlabel("environment steps")
-        ax.set_ylabel(ylabel)
+        ax.set_ylabel(COLUMN_LABELS.get(key, key))
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8, loc="best")
     fig.suptitle(
