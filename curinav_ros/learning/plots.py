@@ -169,10 +169,9 @@ def plot_curves(
         ax.set_ylabel(COLUMN_LABELS.get(key, key))
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8, loc="best")
+    what = "Periodic greedy evaluations during training" if columns == FIG4_COLUMNS else "progress.csv"
     fig.suptitle(
-        "Periodic greedy evaluations during training; shaded: 95% CI of the mean "
-        "(1.96·SEM, ≥3 runs) or min–max (2 runs)",
-        fontsize=9,
+        f"{what}; shaded: 95% CI of the mean (1.96·SEM, ≥3 runs) or min–max (2 runs)", fontsize=9
     )
     fig.tight_layout()
     path = _save(fig, output, dpi)
