@@ -99,6 +99,10 @@ def test_campaign_publishes_each_pair_and_skips_finished_ones(box_map, tmp_path)
         say=messages.append,
     )
     assert campaign.run() == 0
+    # the tables were written after the first pair, before the second started training
+    first = next(i for i, m in enumerate(messages) if m.startswith("icm_entropy_s1: published"))
+    second = next(i for i, m in enumerate(messages) if m.startswith("icm_entropy_s2: training"))
+    assert any(m.endswith("table1.md") for m in messages[first:second]), messages
     # a second variant with one seed, added to the same results later
     assert replace(campaign, variants=["a3c_minus_nolstm"], seeds=[1]).run() == 0
     results = tmp_path / "results"
@@ -188,3 +192,26 @@ def test_campaign_stopped_by_timeout_resumes_where_it_was(box_map, tmp_path):
     assert final["starts"] == 2 and final["env_steps"] >= stopped["env_steps"] + 400
     assert (results / "models" / "icm_s3_eval.json").is_file()
     assert "start 2:" in (out / "icm_s3" / "run.log").read_text()
+
+
+COMMITTED = Path(__file__).resolve().parent.parent / "docs" / "results"
+
+
+@pytest.mark.parametrize("results", [COMMITTED, COMMITTED / "first_campaign"], ids=["campaign", "first"])
+def test_committed_tables_regenerate_from_the_committed_runs(results, tmp_path):
+    """`curinav reproduce --tables-only` on the committed files gives the committed tables,
+    and every published pair has its model, config and progress (nothing left out of git)."""
+    names = sorted(p.name[: -len("_eval.json")] for p in (results / "models").glob("*_s*_eval.json"))
+    assert names, f"{results}: no published runs"
+    copy = tmp_path / "results"
+    (copy / "models").mkdir(parents=True)
+    for name in names:
+        assert (results / "models" / f"{name}.pt").is_file(), name
+        shutil.copy(results / "models" / f"{name}_eval.json", copy / "models")
+        shutil.copytree(results / "paper_runs" / name, copy / "paper_runs" / name)
+        evidence = sorted(p.name for p in (copy / "paper_runs" / name).iterdir())
+        assert evidence == ["config.yaml", "progress.csv"], name
+    write_tables(copy)
+    for table in ("table1.md", "table2.md"):
+        assert (copy / table).read_text() == (results / table).read_text(), table
+    assert (results / "fig4.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

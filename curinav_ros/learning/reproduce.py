@@ -91,8 +91,8 @@ class Campaign:
     say: Callable[[str], None] = print
 
     def run(self) -> int:
-        """Train, evaluate and publish every pair not yet published, then write the
-        tables. Returns 0, or the exit status of an interrupted run (resume by
+        """Train, evaluate and publish every pair not yet published, writing the
+        tables after each. Returns 0, or the exit status of an interrupted run (resume by
         running the same command again)."""
         for variant in self.variants:
             for seed in self.seeds:
@@ -105,9 +105,15 @@ class Campaign:
                     self.say(f"{name}: stopped (exit status {status}); run the same command to resume")
                     return status
                 self._publish(name)
+                # the tables follow every published pair, so a campaign stopped later
+                # leaves them matching what it published
+                self._write_tables()
+        self._write_tables()
+        return 0
+
+    def _write_tables(self) -> None:
         for path in write_tables(self.results):
             self.say(f"wrote {path}")
-        return 0
 
     def eval_json(self, name: str) -> Path:
         return self.results / "models" / f"{name}_eval.json"
