@@ -26,6 +26,7 @@ from curinav_ros.learning.reproduce import (
     TEST_MAPS,
     Campaign,
     mean_ci,
+    published_evaluations,
     variant_config,
     verify_published,
     write_tables,
@@ -201,7 +202,7 @@ COMMITTED = Path(__file__).resolve().parent.parent / "docs" / "results"
 def test_committed_tables_regenerate_from_the_committed_runs(results, tmp_path):
     """`curinav reproduce --tables-only` on the committed files gives the committed tables,
     and every published pair has its model, config and progress (nothing left out of git)."""
-    names = sorted(p.name[: -len("_eval.json")] for p in (results / "models").glob("*_s*_eval.json"))
+    names = list(published_evaluations(results))
     assert names, f"{results}: no published runs"
     copy = tmp_path / "results"
     (copy / "models").mkdir(parents=True)

@@ -174,13 +174,10 @@ def verify_published(
     committed JSON; returns the names whose evaluation differs. The ``checkpoint`` field
     is where the model was when it was evaluated and is not compared."""
     differ = []
-    paths = sorted((results / "models").glob("*_s*_eval.json"))
-    if names is not None:
-        paths = [p for p in paths if p.name[: -len("_eval.json")] in names]
-    if not paths:
+    published = {n: p for n, p in published_evaluations(results).items() if names is None or n in names}
+    if not published:
         raise FileNotFoundError(f"{results / 'models'}: no published runs to verify (*_sSEED_eval.json)")
-    for path in paths:
-        name = path.name[: -len("_eval.json")]
+    for name, path in published.items():
         committed = json.loads(path.read_text())
         episodes = {row["episodes"] for row in committed["maps"]}
         if len(episodes) != 1:
@@ -217,14 +214,19 @@ def _paper(value: float | None, digits: int = 1) -> str:
     return "–" if value is None else f"{value:.{digits}f}"
 
 
+def published_evaluations(results: Path) -> dict[str, Path]:
+    """VARIANT_sSEED -> its evaluation JSON under models/, sorted by name."""
+    suffix = "_eval.json"
+    return {p.name[: -len(suffix)]: p for p in sorted((results / "models").glob(f"*_s*{suffix}"))}
+
+
 def published_runs(results: Path) -> dict[str, list[dict]]:
     """variant -> the evaluation JSONs of its seeds (sorted by name), from models/."""
     groups: dict[str, list[dict]] = {}
-    for path in sorted((results / "models").glob("*_s*_eval.json")):
+    for name, path in published_evaluations(results).items():
         doc = json.loads(path.read_text())
-        variant = path.name.rsplit("_s", 1)[0]
-        doc["_name"] = path.name[: -len("_eval.json")]
-        groups.setdefault(variant, []).append(doc)
+        doc["_name"] = name
+        groups.setdefault(name.rsplit("_s", 1)[0], []).append(doc)
     return dict(sorted(groups.items(), key=lambda kv: _order(kv[0])))
 
 
