@@ -52,7 +52,7 @@ def test_plot_groups_runs_by_variant(tmp_path, capsys, monkeypatch):
     reward_ax = fig.axes[0]
     # one line per variant (in first-seen order), interleaved runs grouped by config.yaml's variant
     labels = [line.get_label() for line in reward_ax.get_lines()]
-    assert labels == ["icm_entropy (n=3; mean ± 1.96·SEM)", "a3c_minus (n=1; single run)"]
+    assert labels == ["icm_entropy (n=3; mean ± t·SEM)", "a3c_minus (n=1; single run)"]
     icm, single = reward_ax.get_lines()
     x, y = icm.get_data()
     assert x[0] == 500 and x[-1] == 2500  # the overlap of the three icm_entropy runs
@@ -104,11 +104,11 @@ def test_aggregate_bands(tmp_path):
     runs = [read_run(fake_run(tmp_path / f"r{i}", "v", [0, 1000, 2000], o)) for i, o in enumerate(offsets)]
     grid, mean, low, high, band = aggregate(runs, "avg_reward", points=5)
     assert grid[0] == 0 and grid[-1] == 2000
-    half = 1.96 * np.std(offsets, ddof=1) / math.sqrt(3)
+    half = 4.303 * np.std(offsets, ddof=1) / math.sqrt(3)  # Student t, 2 dof, as in the tables
     np.testing.assert_allclose(mean, grid / 1000 + 2.0)
     np.testing.assert_allclose(high - mean, half)
     np.testing.assert_allclose(mean - low, half)
-    assert "1.96" in band
+    assert "t·SEM" in band
     grid, mean, low, high, band = aggregate(runs[:2], "avg_reward", points=5)
     np.testing.assert_allclose(low, grid / 1000)
     np.testing.assert_allclose(high, grid / 1000 + 1.0)

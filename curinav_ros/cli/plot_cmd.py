@@ -13,8 +13,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         help="training curves of runs (average reward and steps vs env steps)",
         description="Read each run's progress.csv and config.yaml, group the runs by variant and plot "
         "average reward and average steps of the periodic evaluations against env steps: the mean "
-        "over the runs of a variant on a common env-steps grid, with a band of mean ± 1.96·SEM "
-        "(>= 3 runs) or min–max (2 runs).",
+        "over the runs of a variant on a common env-steps grid, with a band of the 95 % Student-t interval "
+        "of the mean (>= 3 runs) or min–max (2 runs).",
     )
     p.add_argument("runs", nargs="+", type=Path, help="run directories written by `curinav train`")
     p.add_argument("-o", "--output", required=True, type=Path, help="image file (.png, .pdf, ...)")

@@ -15,6 +15,7 @@ import numpy as np
 import yaml
 
 from curinav_ros.learning.checkpoint import atomic_write_bytes
+from curinav_ros.learning.stats import ci_half_width
 
 GRID_POINTS = 200
 OUTCOME_COLOURS = {"success": "tab:green", "collision": "tab:red", "timeout": "tab:orange"}
@@ -86,7 +87,8 @@ def aggregate(runs: list[RunCurve], key: str, points: int = GRID_POINTS) -> tupl
     """(grid, mean, low, high, band name) of ``key`` over ``runs``, each run linearly
     interpolated on a common env-steps grid spanning the range all runs cover.
 
-    Band: mean ± 1.96·SEM with >= 3 runs, min–max with 2, none (low = high = mean) with 1.
+    Band: the 95 % Student-t interval of the mean (t_{0.975}·SEM) with >= 3 runs,
+    min–max with 2, none (low = high = mean) with 1.
     """
     lo = max(float(r.env_steps[0]) for r in runs)
     hi = min(float(r.env_steps[-1]) for r in runs)
@@ -98,8 +100,8 @@ def aggregate(runs: list[RunCurve], key: str, points: int = GRID_POINTS) -> tupl
     mean = ys.mean(axis=0)
     n = len(runs)
     if n >= 3:
-        half = 1.96 * ys.std(axis=0, ddof=1) / math.sqrt(n)
-        return grid, mean, mean - half, mean + half, "mean ± 1.96·SEM"
+        half = ci_half_width(ys.std(axis=0, ddof=1), n)
+        return grid, mean, mean - half, mean + half, "mean ± t·SEM"
     if n == 2:
         return grid, mean, ys.min(axis=0), ys.max(axis=0), "mean, min–max"
     return grid, mean, mean, mean, "single run"
@@ -171,7 +173,7 @@ def plot_curves(
     axes[0].legend(fontsize=8, loc="best")
     what = "Periodic greedy evaluations during training" if columns == FIG4_COLUMNS else "progress.csv"
     fig.suptitle(
-        f"{what}; shaded: 95% CI of the mean (1.96·SEM, ≥3 runs) or min–max (2 runs)", fontsize=9
+        f"{what}; shaded: 95% CI of the mean (Student t, ≥3 runs) or min–max (2 runs)", fontsize=9
     )
     fig.tight_layout()
     path = _save(fig, output, dpi)

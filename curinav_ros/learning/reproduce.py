@@ -35,6 +35,7 @@ from curinav_ros.learning.checkpoint import (
 from curinav_ros.learning.config import TrainConfig
 from curinav_ros.learning.plots import plot_curves
 from curinav_ros.learning.report import evaluate_checkpoint
+from curinav_ros.learning.stats import ci_half_width
 from curinav_ros.learning.trainer import BEST, CHECKPOINT, Trainer
 from curinav_ros.resources import config_dir
 
@@ -51,7 +52,6 @@ PAPER_VARIANTS = [
 ]
 TEST_MAPS = ["map1", "map2", "map3", "map4"]
 # Two-sided 95 % Student-t quantiles by degrees of freedom, for CIs over a few seeds.
-T_975 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262}
 
 
 def variant_config(variant: str, base: TrainConfig, seed: int, budget_env_steps: int) -> TrainConfig:
@@ -200,8 +200,7 @@ def mean_ci(values: list[float]) -> tuple[float, float]:
     mean = statistics.fmean(values)
     if len(values) < 2:
         return mean, math.nan
-    t = T_975.get(len(values) - 1, 1.96)
-    return mean, t * statistics.stdev(values) / math.sqrt(len(values))
+    return mean, ci_half_width(statistics.stdev(values), len(values))
 
 
 def _fmt(mean: float, half: float, digits: int = 1) -> str:
