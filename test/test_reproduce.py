@@ -26,6 +26,7 @@ from curinav_ros.learning.reproduce import (
     TEST_MAPS,
     Campaign,
     mean_ci,
+    median_first_reaching,
     published_evaluations,
     variant_config,
     verify_published,
@@ -84,6 +85,15 @@ def test_mean_ci_is_the_student_t_interval():
     assert half == pytest.approx(4.303 * 5.0 / math.sqrt(3))
     assert math.isnan(mean_ci([97.0])[1])
     assert all(math.isnan(v) for v in mean_ci([]))
+
+
+def test_median_time_to_reach_counts_the_runs_that_never_got_there_as_later():
+    nan = math.nan
+    assert median_first_reaching([(17.3e6, 641.0)]) == "641 (17.3 M)"
+    assert median_first_reaching([(23.3e6, 774.0), (17.3e6, 641.0)]) == "708 (20.3 M)"  # even: the middle two
+    assert median_first_reaching([(nan, nan), (10e6, 300.0), (20e6, 600.0)]) == "600 (20.0 M); 1 of 3 never"
+    assert median_first_reaching([(nan, nan), (10e6, 300.0)]) == "never, in 1 of 2"
+    assert median_first_reaching([(nan, nan)] * 3) == "never, in 3 of 3"
 
 
 def test_campaign_publishes_each_pair_and_skips_finished_ones(box_map, tmp_path):

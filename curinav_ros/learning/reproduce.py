@@ -249,6 +249,21 @@ def first_reaching(progress: Path, threshold: float) -> tuple[float, float]:
     return math.nan, math.nan
 
 
+def median_first_reaching(reach: list[tuple[float, float]]) -> str:
+    """The table cell for runs' (env steps, wall s) of first reaching a threshold (NaN: never):
+    the median over all runs, the runs that never got there counting as later than any that did;
+    with an even count the mean of the two middle runs. "never" when the median run never got there."""
+    order = sorted(reach, key=lambda r: r[1] if not math.isnan(r[1]) else math.inf)
+    missing = sum(math.isnan(secs) for _, secs in reach)
+    if (len(reach) - missing) * 2 <= len(reach):
+        return f"never, in {missing} of {len(reach)}"
+    middle = order[(len(order) - 1) // 2 : len(order) // 2 + 1]  # one run, or the two middle ones
+    steps_at = statistics.fmean(steps for steps, _ in middle)
+    secs = statistics.fmean(secs for _, secs in middle)
+    cell = f"{secs:.0f} ({steps_at / 1e6:.1f} M)"
+    return cell + (f"; {missing} of {len(reach)} never" if missing else "")
+
+
 def write_tables(results: Path) -> list[Path]:
     """table1.md, table2.md and fig4.png from the published files under ``results``."""
     groups = published_runs(results)
@@ -281,16 +296,7 @@ def _table1(groups: dict[str, list[dict]], paper: dict, results: Path) -> str:
         steps = mean_ci([r["steps_mean"] for r in rows])
         steps_ok = mean_ci([r["steps_success_mean"] for r in rows])
         reach = [first_reaching(results / "paper_runs" / d["_name"] / "progress.csv", 0.98) for d in docs]
-        reached = sorted(reach, key=lambda r: r[1] if not math.isnan(r[1]) else math.inf)
-        times = [r for r in reached if not math.isnan(r[1])]
-        missing = len(reach) - len(times)
-        if len(times) * 2 > len(reach):  # the median is a run that got there (the others count as later)
-            steps_at, secs = reached[(len(reach) - 1) // 2]
-            first = f"{secs:.0f} ({steps_at / 1e6:.1f} M)"
-            if missing:
-                first += f"; {missing} of {len(reach)} never"
-        else:
-            first = f"never, in {missing} of {len(reach)}"
+        first = median_first_reaching(reach)
         ref = paper.get(variant, {})
         paper_steps = (
             f"{ref['steps_mean']:.1f} ± {ref['steps_std']:.1f}" if ref.get("steps_mean") is not None else "–"
