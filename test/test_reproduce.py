@@ -132,6 +132,13 @@ def test_campaign_publishes_each_pair_and_skips_finished_ones(box_map, tmp_path)
     assert "| a3c_minus_nolstm | 1 |" in table1
     table2 = (results / "table2.md").read_text()
     assert "| icm_entropy | 2 |" in table2 and "| 82.7 |" in table2  # the paper's map2 figure beside
+    runs = (results / "runs.md").read_text().splitlines()
+    for name in ("icm_entropy_s1", "icm_entropy_s2", "a3c_minus_nolstm_s1"):  # one row per run, in order
+        assert sum(line.startswith(f"| {name} |") for line in runs) == 1, name
+    assert [line.split(" |")[0] for line in runs if line.startswith("| icm_entropy_s")] == [
+        "| icm_entropy_s1",
+        "| icm_entropy_s2",
+    ]
     assert (results / "fig4.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
     # Run again: every pair is skipped, nothing retrains, the tables come out the same.
@@ -223,6 +230,6 @@ def test_committed_tables_regenerate_from_the_committed_runs(results, tmp_path):
         evidence = sorted(p.name for p in (copy / "paper_runs" / name).iterdir())
         assert evidence == ["config.yaml", "progress.csv"], name
     write_tables(copy)
-    for table in ("table1.md", "table2.md"):
+    for table in ("table1.md", "table2.md", "runs.md"):
         assert (copy / table).read_text() == (results / table).read_text(), table
     assert (results / "fig4.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -265,7 +265,7 @@ def median_first_reaching(reach: list[tuple[float, float]]) -> str:
 
 
 def write_tables(results: Path) -> list[Path]:
-    """table1.md, table2.md and fig4.png from the published files under ``results``."""
+    """table1.md, table2.md, runs.md and fig4.png from the published files under ``results``."""
     groups = published_runs(results)
     if not groups:
         raise FileNotFoundError(f"{results / 'models'}: no published runs (*_sSEED_eval.json)")
@@ -273,6 +273,7 @@ def write_tables(results: Path) -> list[Path]:
     paths = [
         _write(results / "table1.md", _table1(groups, paper["table1"], results)),
         _write(results / "table2.md", _table2(groups, paper["table2"])),
+        _write(results / "runs.md", _runs_table(groups, results)),
     ]
     run_dirs = [results / "paper_runs" / doc["_name"] for docs in groups.values() for doc in docs]
     paths.append(plot_curves([d for d in run_dirs if (d / "progress.csv").is_file()], results / "fig4.png"))
@@ -308,6 +309,39 @@ def _table1(groups: dict[str, list[dict]], paper: dict, results: Path) -> str:
     return (
         "Map1 test set (300 fixed episodes, greedy, 400-step cap): mean ± 95 % CI "
         "(Student t) over seeds of each run's best-validation model.\n\n" + "\n".join(lines) + "\n"
+    )
+
+
+def _runs_table(groups: dict[str, list[dict]], results: Path) -> str:
+    """One row per published run: its test results and its validation curve's landmarks."""
+    head = " / ".join(TEST_MAPS[1:])
+    lines = [
+        f"| Run | map1 test (%) | {head} (%) | Best val. (%) at env steps | First val. ≥ 98 % "
+        "| Policy entropy, last val. | env steps/s to the last val. |",
+        "|---|---:|---|---:|---:|---:|---:|",
+    ]
+    for docs in groups.values():
+        for doc in docs:
+            with (results / "paper_runs" / doc["_name"] / "progress.csv").open(newline="") as f:
+                rows = list(csv.DictReader(f))
+            best = max(rows, key=lambda r: float(r["success_ratio"]))  # the first of equal ones
+            steps_at, secs = first_reaching(results / "paper_runs" / doc["_name"] / "progress.csv", 0.98)
+            first = "never" if math.isnan(secs) else f"{secs:.0f} s ({steps_at / 1e6:.1f} M)"
+            last = rows[-1]
+            unseen = " / ".join(f"{_map_row(doc, m)['success_pct']:.1f}" for m in TEST_MAPS[1:])
+            lines.append(
+                f"| {doc['_name']} | {_map_row(doc, 'map1')['success_pct']:.1f} | {unseen} "
+                f"| {100 * float(best['success_ratio']):.1f} ({float(best['env_steps']) / 1e6:.1f} M) "
+                f"| {first} | {float(last['policy_entropy']):.2f} "
+                f"| {float(last['env_steps']) / float(last['wall_seconds']):,.0f} |"
+            )
+    return (
+        "Each published run: its best-validation model on the test sets, and from its progress.csv "
+        "the best validation (the evaluator's map1 validation set, disjoint from the test set), the "
+        "first validation >= 98 % (wall s from the start of the run), the policy entropy (nats, of "
+        "ln 3 = 1.10) and the throughput.\n\n"
+        + "\n".join(lines)
+        + "\n"
     )
 
 
