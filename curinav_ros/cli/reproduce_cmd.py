@@ -18,9 +18,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         description="Runs every (variant, seed) pair one at a time with the same fast settings and "
         "env-step budget (only entropy beta, ICM and LSTM differ, as in the paper), evaluates each "
         "run's best model on the map1-map4 test sets, publishes the model, its evaluation JSON and "
-        "the run's config/progress under --results, then writes table1.md, table2.md and fig4.png "
-        "there. Finished pairs are skipped and an interrupted run resumes: stop it any time "
-        "(Ctrl-C, SIGTERM, timeout) and run the same command again.",
+        "the run's config/progress under --results, then writes table1.md, table2.md, runs.md "
+        "(one row per run) and fig4.png there. Finished pairs are skipped and an interrupted run "
+        "resumes: stop it any time (Ctrl-C, SIGTERM, timeout) and run the same command again.",
     )
     p.add_argument(
         "--out", type=Path, default=Path("runs/paper"), help="run directories (default %(default)s)"

@@ -12,7 +12,7 @@ Published per pair, under the results directory (docs/results by default):
 ``models/VARIANT_sSEED_eval.json`` (the test sets of map1-map4, as
 ``curinav evaluate`` writes it), ``paper_runs/VARIANT_sSEED/{config.yaml,
 progress.csv}``. From those files alone ``write_tables`` makes table1.md,
-table2.md and fig4.png, so the tables can be regenerated from what is committed.
+table2.md, runs.md and fig4.png, so the tables can be regenerated from what is committed.
 """
 
 from __future__ import annotations
