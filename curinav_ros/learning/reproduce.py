@@ -51,7 +51,6 @@ PAPER_VARIANTS = [
     "icm_entropy_nolstm",
 ]
 TEST_MAPS = ["map1", "map2", "map3", "map4"]
-# Two-sided 95 % Student-t quantiles by degrees of freedom, for CIs over a few seeds.
 
 
 def variant_config(variant: str, base: TrainConfig, seed: int, budget_env_steps: int) -> TrainConfig:
