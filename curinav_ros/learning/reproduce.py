@@ -17,13 +17,14 @@ table2.md, runs.md and fig4.png, so the tables can be regenerated from what is c
 
 from __future__ import annotations
 
-import csv
 import json
 import math
 import statistics
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
+
+import numpy as np
 
 from curinav_ros.core.config import ConfigError, read_yaml
 from curinav_ros.learning.checkpoint import (
@@ -33,7 +34,7 @@ from curinav_ros.learning.checkpoint import (
     save_checkpoint,
 )
 from curinav_ros.learning.config import TrainConfig
-from curinav_ros.learning.plots import plot_curves
+from curinav_ros.learning.plots import RunCurve, plot_curves, read_run
 from curinav_ros.learning.report import evaluate_checkpoint
 from curinav_ros.learning.stats import ci_half_width
 from curinav_ros.learning.trainer import BEST, CHECKPOINT, Trainer
@@ -239,13 +240,22 @@ def _map_row(doc: dict, map_name: str) -> dict:
     raise ValueError(f"{doc['_name']}_eval.json: no row for {map_name}")
 
 
-def first_reaching(progress: Path, threshold: float) -> tuple[float, float]:
+# Validation success that counts as solving map1, for the "first val. >= 98 %" cells.
+SOLVED = 0.98
+# What the tables read of a published run's progress.csv.
+CURVE_COLUMNS = ("success_ratio", "wall_seconds", "policy_entropy")
+
+
+def _curve(results: Path, doc: dict) -> RunCurve:
+    return read_run(results / "paper_runs" / doc["_name"], CURVE_COLUMNS)
+
+
+def first_reaching(curve: RunCurve, threshold: float) -> tuple[float, float]:
     """(env steps, wall seconds) of the first evaluation with success >= threshold."""
-    with progress.open(newline="") as f:
-        for row in csv.DictReader(f):
-            if float(row["success_ratio"]) >= threshold:
-                return float(row["env_steps"]), float(row["wall_seconds"])
-    return math.nan, math.nan
+    hits = np.flatnonzero(curve.columns["success_ratio"] >= threshold)
+    if hits.size == 0:
+        return math.nan, math.nan
+    return float(curve.env_steps[hits[0]]), float(curve.columns["wall_seconds"][hits[0]])
 
 
 def median_first_reaching(reach: list[tuple[float, float]]) -> str:
@@ -295,7 +305,7 @@ def _table1(groups: dict[str, list[dict]], paper: dict, results: Path) -> str:
         success = mean_ci([r["success_pct"] for r in rows])
         steps = mean_ci([r["steps_mean"] for r in rows])
         steps_ok = mean_ci([r["steps_success_mean"] for r in rows])
-        reach = [first_reaching(results / "paper_runs" / d["_name"] / "progress.csv", 0.98) for d in docs]
+        reach = [first_reaching(_curve(results, d), SOLVED) for d in docs]
         first = median_first_reaching(reach)
         ref = paper.get(variant, {})
         paper_steps = (
@@ -321,18 +331,18 @@ def _runs_table(groups: dict[str, list[dict]], results: Path) -> str:
     ]
     for docs in groups.values():
         for doc in docs:
-            with (results / "paper_runs" / doc["_name"] / "progress.csv").open(newline="") as f:
-                rows = list(csv.DictReader(f))
-            best = max(rows, key=lambda r: float(r["success_ratio"]))  # the first of equal ones
-            steps_at, secs = first_reaching(results / "paper_runs" / doc["_name"] / "progress.csv", 0.98)
+            curve = _curve(results, doc)
+            success = curve.columns["success_ratio"]
+            best = int(np.argmax(success))  # the first of equal ones
+            steps_at, secs = first_reaching(curve, SOLVED)
             first = "never" if math.isnan(secs) else f"{secs:.0f} s ({steps_at / 1e6:.1f} M)"
-            last = rows[-1]
+            last_steps, last_secs = curve.env_steps[-1], curve.columns["wall_seconds"][-1]
             unseen = " / ".join(f"{_map_row(doc, m)['success_pct']:.1f}" for m in TEST_MAPS[1:])
             lines.append(
                 f"| {doc['_name']} | {_map_row(doc, 'map1')['success_pct']:.1f} | {unseen} "
-                f"| {100 * float(best['success_ratio']):.1f} ({float(best['env_steps']) / 1e6:.1f} M) "
-                f"| {first} | {float(last['policy_entropy']):.2f} "
-                f"| {float(last['env_steps']) / float(last['wall_seconds']):,.0f} |"
+                f"| {100 * success[best]:.1f} ({curve.env_steps[best] / 1e6:.1f} M) "
+                f"| {first} | {curve.columns['policy_entropy'][-1]:.2f} "
+                f"| {last_steps / last_secs:,.0f} |"
             )
     return (
         "Each published run: its best-validation model on the test sets, and from its progress.csv "
