@@ -14,13 +14,13 @@ import torch
 import yaml
 
 from curinav_ros.cli.main import main
-from curinav_ros.core.config import SimConfig
+from curinav_ros.core.config import ConfigError, SimConfig
 from curinav_ros.learning.checkpoint import build_models, load_checkpoint
 from curinav_ros.learning.config import TrainConfig
 from curinav_ros.learning.evaluation import evaluate, generate_episodes
 from curinav_ros.learning.networks import ActorCritic, NetworkSpec
 from curinav_ros.learning.policy import Policy
-from curinav_ros.learning.trainer import PROGRESS_FIELDS, Trainer, build_shared
+from curinav_ros.learning.trainer import PROGRESS_FIELDS, Trainer, TrainingError, build_shared
 from curinav_ros.resources import config_dir
 
 
@@ -151,6 +151,57 @@ def test_cli_flags_override_the_config_and_resume_keeps_them(box, tmp_path):
     assert second["starts"] == 2 and second["env_steps"] >= first["env_steps"] + 300
     assert TrainConfig.from_yaml(out / "config.yaml").run.robots_per_worker == 3  # its own config
     assert main(["train", "--out", str(out), "--resume", "--workers", "2"]) == 2  # settings are the run's
+
+
+def test_a_new_run_refuses_a_directory_that_holds_a_run_unless_overwrite(box, tmp_path, capsys):
+    out = tmp_path / "twice"
+    argv = ["train", "--workers", "1", "--robots-per-worker", "2", "--steps", "200", "--map", str(box),
+            "--out", str(out), "--quiet"]  # fmt: skip
+    assert main(argv) == 0
+    kept = {name: (out / name).read_bytes() for name in ("checkpoint.pt", "config.yaml", "run.log")}
+    capsys.readouterr()
+    assert main(argv) == 2  # the same command again, without --resume
+    err = capsys.readouterr().err
+    assert str(out) in err and "checkpoint.pt" in err
+    assert "--resume" in err and "--out" in err and "--overwrite" in err
+    assert {name: (out / name).read_bytes() for name in kept} == kept  # nothing touched
+    # --overwrite starts over: a first start again, and none of the old run's lines in run.log
+    (out / "progress.csv").write_text("env_steps\n1\n")  # an old row that must not survive
+    assert main([*argv, "--overwrite"]) == 0
+    assert load_checkpoint(out / "checkpoint.pt")["counters"]["starts"] == 1
+    progress = out / "progress.csv"
+    assert not progress.exists() or progress.read_text().split("\n")[:2] != ["env_steps", "1"]
+    assert (out / "run.log").read_text().count("start 1:") == 1
+    assert main(["train", "--out", str(out), "--resume", "--overwrite"]) == 2
+
+
+def test_a_directory_with_run_files_but_no_checkpoint_is_refused_too(box, tmp_path, capsys):
+    out = tmp_path / "killed"
+    out.mkdir()
+    (out / "config.yaml").write_text("variant: x\n")  # what a start killed before its checkpoint leaves
+    assert main(["train", "--steps", "100", "--map", str(box), "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "no checkpoint to resume" in err and "--overwrite" in err
+    assert (out / "config.yaml").read_text() == "variant: x\n"
+
+
+@pytest.mark.parametrize("steps", ["0", "-5", "ten"])
+def test_train_refuses_a_budget_below_one_step(tmp_path, capsys, steps):
+    out = tmp_path / "none"
+    with pytest.raises(SystemExit) as exit_:
+        main(["train", "--steps", steps, "--out", str(out)])
+    assert exit_.value.code == 2
+    assert "--steps" in capsys.readouterr().err
+    assert not out.exists()  # refused before a directory or a checkpoint is made
+
+
+def test_a_config_with_a_budget_below_one_step_is_refused(tmp_path):
+    path = tmp_path / "zero.yaml"
+    path.write_text("run:\n  total_env_steps: 0\n")
+    with pytest.raises(ConfigError, match="run.total_env_steps"):
+        TrainConfig.from_yaml(path)
+    with pytest.raises(TrainingError, match="at least 1"):
+        Trainer(TrainConfig(), tmp_path / "run", total_env_steps=-5)
 
 
 PAPER_VARIANTS = {  # name: (entropy beta, ICM on, LSTM on), SPEC.md "Variants"

@@ -25,6 +25,17 @@ def resolve_train_config(name_or_path: str) -> Path:
     raise ConfigError(f"no training config '{name_or_path}': not a file, nor one of {', '.join(names)}")
 
 
+def positive_int(text: str) -> int:
+    """argparse type: an integer of at least 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+    return value
+
+
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("train", help="train a policy with A3C (+ ICM)")
     p.add_argument(
@@ -32,11 +43,19 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--workers", type=int, help="worker processes (overrides run.workers)")
     p.add_argument("--robots-per-worker", type=int, help="robots B per worker simulator")
-    p.add_argument("--steps", type=int, help="env-step budget (overrides run.total_env_steps)")
+    p.add_argument(
+        "--steps", type=positive_int, help="env-step budget (overrides run.total_env_steps)"
+    )
     p.add_argument("--map", help="training map (overrides run.map)")
     p.add_argument("--seed", type=int, help="run seed")
     p.add_argument("--out", default=None, help="run directory (default: runs/<variant>)")
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its checkpoint")
+    p.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="start a new run in an --out that holds one, deleting its checkpoints, progress and logs "
+        "(without it, a new run refuses such a directory)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.add_argument(
         "--backend",
@@ -76,6 +95,8 @@ def run(args: argparse.Namespace) -> int:
             for n in ("workers", "robots_per_worker", "map", "seed", "tensorboard")
             if getattr(args, n) is not None
         ]
+        if args.overwrite:
+            fixed.append("--overwrite")
         if fixed:
             raise ConfigError(f"--resume keeps the run's own settings; drop {' '.join(fixed)}")
     else:
@@ -97,8 +118,20 @@ def run(args: argparse.Namespace) -> int:
             from curinav_ros.learning.distributed import train_distributed
 
             return train_distributed(
-                config, out, resume=args.resume, total_env_steps=args.steps, progress=not args.quiet
+                config,
+                out,
+                resume=args.resume,
+                total_env_steps=args.steps,
+                progress=not args.quiet,
+                overwrite=args.overwrite,
             )
-        return train(config, out, resume=args.resume, total_env_steps=args.steps, progress=not args.quiet)
+        return train(
+            config,
+            out,
+            resume=args.resume,
+            total_env_steps=args.steps,
+            progress=not args.quiet,
+            overwrite=args.overwrite,
+        )
     except TrainingError as exc:
         raise ConfigError(str(exc)) from None

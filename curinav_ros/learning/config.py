@@ -169,6 +169,7 @@ class TrainConfig:
              self.network.init),
             (0 <= self.icm.lambda_f <= 1, "icm.lambda_f", self.icm.lambda_f),
             (self.run.workers >= 1, "run.workers", self.run.workers),
+            (self.run.total_env_steps >= 1, "run.total_env_steps", self.run.total_env_steps),
             (self.run.robots_per_worker >= 1, "run.robots_per_worker", self.run.robots_per_worker),
             (self.run.eval_episodes >= 1, "run.eval_episodes", self.run.eval_episodes),
             (

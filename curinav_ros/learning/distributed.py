@@ -298,6 +298,8 @@ def read_workers_file(out: Path) -> dict[str, Any]:
 class DistributedTrainer(Trainer):
     """The coordinator of the local backend with remote workers: rank 0."""
 
+    run_files = (*Trainer.run_files, WORKERS_FILE)
+
     def __init__(
         self,
         config: TrainConfig,
@@ -307,9 +309,10 @@ class DistributedTrainer(Trainer):
         resume: bool = False,
         total_env_steps: int | None = None,
         job: dict[str, Any] | None = None,
+        overwrite: bool = False,
     ) -> None:
         super().__init__(config, out_dir, resume=resume, total_env_steps=total_env_steps,
-                         workers=env.world_size - 1)  # fmt: skip
+                         workers=env.world_size - 1, overwrite=overwrite)  # fmt: skip
         self.env = env
         self.settings = settings
         self.job = job or job_identity()
@@ -360,12 +363,20 @@ def _run_server(
     resume: bool,
     total_env_steps: int | None,
     progress: bool,
+    overwrite: bool = False,
 ) -> int:
     job = job_identity()
     # A restart of this same torchrun job (--max-restarts) continues the run.
     restarted = read_workers_file(out).get("job") == job and (out / CHECKPOINT).is_file()
     trainer = DistributedTrainer(
-        config, out, env, settings, resume=resume or restarted, total_env_steps=total_env_steps, job=job
+        config,
+        out,
+        env,
+        settings,
+        resume=resume or restarted,
+        total_env_steps=total_env_steps,
+        job=job,
+        overwrite=overwrite,
     )
     if restarted:
         trainer._log(f"torchrun restarted the job (restart count {env.restart_count}): resuming")
@@ -562,6 +573,7 @@ def train_distributed(
     total_env_steps: int | None = None,
     progress: bool = True,
     settings: DistributedConfig | None = None,
+    overwrite: bool = False,
 ) -> int:
     """`curinav train --backend distributed` in one torchrun process: the server
     on rank 0, a rollout worker on every other rank. Returns the exit status."""
@@ -570,7 +582,9 @@ def train_distributed(
     try:
         env = TorchrunEnv.from_environ()
         if env.rank == 0:
-            return _run_server(config, Path(out_dir), env, settings, resume, total_env_steps, progress)
+            return _run_server(
+                config, Path(out_dir), env, settings, resume, total_env_steps, progress, overwrite
+            )
         return _run_worker(env, settings)
     except DistributedError as exc:
         raise TrainingError(str(exc)) from None

@@ -128,13 +128,11 @@ class Campaign:
             self.say(f"{run_dir.name}: resuming at {int(done):,} env steps")
             trainer = Trainer(TrainConfig(), run_dir, resume=True, total_env_steps=self.budget_env_steps)
         else:
-            # No checkpoint: nothing of a previous start survives (a start always ends
-            # with one), so files a killed start left must not mix with the new run.
-            for stale in ("progress.csv", BEST, "run.log", "config.yaml"):
-                (run_dir / stale).unlink(missing_ok=True)
             self.say(f"{run_dir.name}: training {self.budget_env_steps:,} env steps")
             config = variant_config(variant, self.base, seed, self.budget_env_steps)
-            trainer = Trainer(config, run_dir)
+            # No checkpoint: nothing of a previous start survives (a start always ends
+            # with one), so files a killed start left must not mix with the new run.
+            trainer = Trainer(config, run_dir, overwrite=True)
         return trainer.run(progress=self.progress)
 
     def _publish(self, name: str) -> None:

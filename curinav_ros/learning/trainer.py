@@ -12,6 +12,7 @@ those shutdowns bounded.
 from __future__ import annotations
 
 import math
+import shutil
 import time
 import traceback
 from collections.abc import Callable
@@ -78,6 +79,8 @@ TENSORBOARD_DIR = "tb"
 CHECKPOINT = "checkpoint.pt"
 BEST = "best.pt"
 RUN_LOG = "run.log"
+PROGRESS = "progress.csv"
+CONFIG = "config.yaml"
 
 
 class TrainingError(RuntimeError):
@@ -188,6 +191,9 @@ def _sleep_unless_stopped(
 
 
 class Trainer:
+    # What a run writes into its directory (the distributed backend adds its own).
+    run_files: tuple[str, ...] = (CHECKPOINT, BEST, PROGRESS, CONFIG, RUN_LOG, TENSORBOARD_DIR)
+
     def __init__(
         self,
         config: TrainConfig,
@@ -196,14 +202,21 @@ class Trainer:
         total_env_steps: int | None = None,
         on_best: Callable[[Path, dict[str, float]], bool] | None = None,
         workers: int | None = None,
+        overwrite: bool = False,
     ) -> None:
         """A new run of ``config``, or with ``resume`` the run saved in ``out_dir``
         (its own config; ``total_env_steps`` may extend its budget). ``on_best``
         is called with the path of every new best.pt and its progress row;
         returning True ends the run (`curinav bench solve` tests each one).
         ``workers`` overrides run.workers, also of a resumed run (the distributed
-        backend: its workers are torchrun's ranks, however many there are now)."""
+        backend: its workers are torchrun's ranks, however many there are now).
+        A new run refuses a directory that holds another run's files unless
+        ``overwrite`` (then those files are deleted first)."""
         self.out = Path(out_dir)
+        if total_env_steps is not None and total_env_steps < 1:
+            raise TrainingError(f"--steps: the env-step budget must be at least 1, got {total_env_steps}")
+        if not resume:
+            self._claim_run_dir(overwrite)
         self.on_best = on_best
         self.tensorboard = None  # a SummaryWriter while a run with run.tensorboard goes
         self.stop_reason = ""
@@ -263,6 +276,27 @@ class Trainer:
         self._seen = self.shared.totals()  # the per-row statistics are deltas since this
 
     # -- files -----------------------------------------------------------------
+    def _claim_run_dir(self, overwrite: bool) -> None:
+        """Keep a new run from mixing with, or replacing, the run already in
+        self.out: its checkpoint would be overwritten and progress.csv appended to."""
+        found = [name for name in self.run_files if (self.out / name).exists()]
+        if not found:
+            return
+        if overwrite:
+            for name in found:
+                path = self.out / name
+                shutil.rmtree(path) if path.is_dir() else path.unlink()
+            return
+        how = (
+            "continue it with --resume"
+            if (self.out / CHECKPOINT).is_file()
+            else "it has no checkpoint to resume"
+        )
+        raise TrainingError(
+            f"{self.out} already holds a training run ({', '.join(found)}): {how}, "
+            "choose another --out, or start over with --overwrite (deletes those files)"
+        )
+
     def _save(self, name: str = CHECKPOINT, actor_critic: ActorCritic | None = None) -> Path:
         sh = self.shared
         counters = dict(self.counters, best_success=self.best_success)
@@ -279,7 +313,7 @@ class Trainer:
         return path
 
     def _append_progress(self, row: dict[str, float]) -> None:
-        path = self.out / "progress.csv"
+        path = self.out / PROGRESS
         text = path.read_text() if path.is_file() else ",".join(PROGRESS_FIELDS) + "\n"
         # A run resumed from an older version keeps the columns it started with.
         fields = text.split("\n", 1)[0].split(",")
@@ -333,7 +367,7 @@ class Trainer:
         cfg, sh = self.config, self.shared
         self.out.mkdir(parents=True, exist_ok=True)
         atomic_write_bytes(
-            self.out / "config.yaml", lambda f: f.write(yaml.safe_dump(cfg.to_dict()).encode())
+            self.out / CONFIG, lambda f: f.write(yaml.safe_dump(cfg.to_dict()).encode())
         )
         if cfg.run.tensorboard:
             self.tensorboard = open_tensorboard(self.out / TENSORBOARD_DIR)
@@ -512,6 +546,9 @@ def train(
     resume: bool = False,
     total_env_steps: int | None = None,
     progress: bool = True,
+    overwrite: bool = False,
 ) -> int:
-    trainer = Trainer(config, Path(out_dir), resume=resume, total_env_steps=total_env_steps)
+    trainer = Trainer(
+        config, Path(out_dir), resume=resume, total_env_steps=total_env_steps, overwrite=overwrite
+    )
     return trainer.run(progress=progress)
