@@ -1,11 +1,13 @@
 # make test: set up .venv (idempotent), install the package editable with its
-# test extras, run the whole suite on localhost-only DDS.
+# test extras, run the whole suite on localhost-only DDS, in DDS domains of its own:
+# CURINAV_TEST_DOMAIN=N uses domains N and N+1 (0..101); unset or empty, each run
+# picks a free pair (test/conftest.py), so two suites on one host never share one.
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
-export ROS_DOMAIN_ID ?= 71
+export CURINAV_TEST_DOMAIN ?=
 export AMENT_PREFIX_PATH := $(abspath $(VENV))
 PYTEST_ARGS ?=
 
@@ -20,7 +22,7 @@ $(STAMP): setup.py setup.cfg package.xml
 	touch $(STAMP)
 
 test: $(STAMP)
-	$(PY) -m pytest -q $(PYTEST_ARGS) test
+	$(PY) -m pytest -q --durations=25 $(PYTEST_ARGS) test
 
 # sim_node + policy_node over localhost DDS, bundled Map1 policy, 20 episodes, PNG of the paths.
 demo: $(STAMP)

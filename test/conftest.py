@@ -1,11 +1,46 @@
-"""Shared test helpers: hand-built map_server maps written into ``tmp_path``."""
+"""Shared test helpers: hand-built map_server maps written into ``tmp_path``; the run's DDS domains.
+
+Every run has DDS domains of its own: ``CURINAV_TEST_DOMAIN=N`` gives it N and N + 1;
+unset (or empty), a free pair is picked per run (none of its ports bound on this host, its
+lock files not held by another run; ``curinav_ros.ros.domains``). ``ROS_DOMAIN_ID`` is set
+to the first for everything the run starts, whatever the caller's shell had.
+"""
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
 import pytest
+
+from curinav_ros.ros.domains import DomainError, lease_domains
+
+DOMAIN_COUNT = 2  # the shared one (nodes in processes) and one for nodes that are never spun
+_LEASE = None
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    global _LEASE
+    wanted = os.environ.get("CURINAV_TEST_DOMAIN", "").strip()
+    if not wanted.isdigit() and wanted:
+        raise pytest.UsageError(f"CURINAV_TEST_DOMAIN={wanted!r} is not a domain id (0..101)")
+    try:
+        _LEASE = lease_domains(DOMAIN_COUNT, first=int(wanted) if wanted else None)
+    except DomainError as exc:
+        raise pytest.UsageError(f"CURINAV_TEST_DOMAIN: {exc}") from None
+    os.environ["ROS_DOMAIN_ID"] = str(_LEASE.domains[0])
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+
+
+def pytest_report_header(config: pytest.Config) -> str:
+    return f"ROS domains of this run: {_LEASE.domains if _LEASE else '-'} (CURINAV_TEST_DOMAIN)"
+
+
+def ros_domain(index: int = 0) -> int:
+    """The run's ``index``-th DDS domain (0: the shared one; 1: for in-process nodes never spun)."""
+    assert _LEASE is not None, "ros_domain() before pytest_configure"
+    return _LEASE.domains[index]
 
 
 def write_map(

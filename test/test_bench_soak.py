@@ -5,6 +5,7 @@ import math
 import os
 
 import pytest
+from conftest import ros_domain
 
 from curinav_ros.bench.soak_bench import bench_soak, growth_per_minute, rss_mb
 from curinav_ros.cli.main import main
@@ -23,7 +24,7 @@ def test_rss_of_this_process_and_of_no_process():
 
 
 def test_short_soak_answers_every_scan(tmp_path):
-    r = bench_soak(0.15, rate_hz=10.0, domain_id=66, sample_s=1.0, log_dir=str(tmp_path))
+    r = bench_soak(0.15, rate_hz=10.0, domain_id=ros_domain(), sample_s=1.0, log_dir=str(tmp_path))
     assert r.expected_scans == 90
     assert r.scans >= 0.8 * r.expected_scans
     assert r.commands >= r.scans - 2 and r.unanswered_scans <= 2

@@ -16,11 +16,12 @@ import time
 from pathlib import Path
 
 import pytest
+from conftest import ros_domain
 
 REPO = Path(__file__).resolve().parent.parent
 VENV_PREFIX = Path(sys.prefix)
 EXECUTABLES = ("sim_node", "policy_node", "trainer")
-DOMAIN_ID = "52"
+DOMAIN_ID = str(ros_domain())  # the run's own (conftest)
 PY = f"python{sys.version_info.major}.{sys.version_info.minor}"
 
 RESOLVE = """

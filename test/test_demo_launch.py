@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from conftest import ros_domain
 
 from curinav_ros import demo
 from curinav_ros.cli.main import main
@@ -21,7 +22,7 @@ from curinav_ros.ros.harness import ros_env
 from curinav_ros.ros.replay import replay_bag
 
 REPO = Path(__file__).resolve().parent.parent
-DOMAIN_ID = 58
+DOMAIN_ID = ros_domain()  # the run's own (conftest)
 NODES = {"sim_node": sim_node.PARAMS, "policy_node": policy_node.PARAMS}
 COMMON = {"use_sim_time"}  # declared by rclpy on every node
 

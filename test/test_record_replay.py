@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import ros_domain
 from geometry_msgs.msg import PoseStamped
 from visualization_msgs.msg import Marker, MarkerArray
 
@@ -27,7 +28,7 @@ from curinav_ros.ros.bag import BagError, BagRecorder, bag_topics, read_messages
 from curinav_ros.ros.harness import Listener, NodeProcess
 from curinav_ros.ros.replay import command_class, replay_bag
 
-DOMAIN_ID = 57
+DOMAIN_ID = ros_domain()  # the run's own (conftest)
 CFG = SimConfig()
 RATE = 10.0
 GOAL = (2.0, 1.0)
@@ -142,7 +143,7 @@ def test_policy_state_is_the_probabilities_and_value_of_each_choice(model: Path)
             self.sent.append(msg)
 
     context = rclpy.Context()
-    rclpy.init(context=context, domain_id=DOMAIN_ID)
+    rclpy.init(context=context, domain_id=ros_domain(1))  # never spun: a domain of its own
     overrides = [Parameter("model", value=str(model)), Parameter("trigger", value="scan")]
     node = PolicyNode(context=context, parameter_overrides=overrides)
     try:
@@ -309,3 +310,47 @@ def test_rviz_config_shows_what_the_nodes_publish_and_has_the_goal_tool() -> Non
     assert goal_tool["Topic"]["Value"] == "/goal_pose"
     assert goal_tool["Topic"]["Durability Policy"] == "Volatile"
     assert 'glob("rviz/*.rviz")' in (repo / "setup.py").read_text()
+
+
+# -- the replay's DDS participant -------------------------------------------------------
+def _graph_seen_during_replay(bag: Path, model: Path, monkeypatch: pytest.MonkeyPatch, **kw) -> tuple:
+    """The node names a listener on this run's domain (standing in for a live robot's graph)
+    discovers while the replay runs, and the replay's result."""
+    from curinav_ros.ros.policy_node import PolicyNode
+
+    lis = Listener("live_robot_graph", DOMAIN_ID)
+    seen: set[str] = set()
+    real = PolicyNode._on_scan
+
+    def on_scan(self, msg):  # the first scan: look at the graph for a while, mid-replay
+        if not seen:
+            lis.spin_until(lambda: "policy_node" in lis.node.get_node_names(), 3.0)
+            seen.update(lis.node.get_node_names() + ["(looked)"])
+        return real(self, msg)
+
+    monkeypatch.setattr(PolicyNode, "_on_scan", on_scan)
+    try:
+        result = replay_bag(bag, model=str(model), scan_topic="/base_scan", odom_topic="/wheel/odom",
+                            goal=GOAL, **kw)
+    finally:
+        lis.close()
+    return seen, result
+
+
+def test_replay_joins_no_graph_unless_asked(tmp_path: Path, model: Path, monkeypatch) -> None:
+    """By default the replay's node is on a private domain with discovery off: a graph on
+    $ROS_DOMAIN_ID does not see it; with domain=that domain it does (the check can fail)."""
+    import os
+
+    bag = tmp_path / "robot"
+    write_robot_bag(bag, "mcap", model, n=3)
+    seen, result = _graph_seen_during_replay(bag, model, monkeypatch)
+    assert "(looked)" in seen and "policy_node" not in seen, seen
+    assert result.discovery == "OFF" and result.domain not in (0, DOMAIN_ID), result.domain
+    assert str(result.domain) != os.environ.get("ROS_DOMAIN_ID")
+    seen, result = _graph_seen_during_replay(bag, model, monkeypatch, domain=DOMAIN_ID)
+    assert "policy_node" in seen, seen
+    assert (result.domain, result.discovery) == (DOMAIN_ID, "LOCALHOST")
+    with pytest.raises(BagError, match="outside 0..101"):
+        replay_bag(bag, model=str(model), scan_topic="/base_scan", odom_topic="/wheel/odom", goal=GOAL,
+                   domain=102)

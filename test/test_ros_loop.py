@@ -6,12 +6,14 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from conftest import ros_domain
+
 from curinav_ros.core.config import TaskConfig
 from curinav_ros.demo import Recorder, in_process_outcomes
 from curinav_ros.learning.policy import default_model_path
 from curinav_ros.ros.harness import NodeProcess
 
-DOMAIN_ID = 56
+DOMAIN_ID = ros_domain()  # the run's own (conftest)
 EPISODES = 6
 SEED = 7
 # A checkpoint other than the bundled one (to try the test before the bundled policy exists).

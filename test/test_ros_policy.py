@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -11,6 +12,7 @@ from typing import Any
 import numpy as np
 import pytest
 import torch
+from conftest import ros_domain
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message, serialize_message
@@ -26,7 +28,7 @@ from curinav_ros.ros import messages as m
 from curinav_ros.ros import qos
 from curinav_ros.ros.harness import Listener, NodeProcess, ParamValue
 
-DOMAIN_ID = 54
+DOMAIN_ID = ros_domain()  # the run's own (conftest)
 RATE = 20.0
 TIMEOUT = 0.3
 ROBOT = SimConfig().robot
@@ -115,6 +117,12 @@ class Robot:
 
 
 Started = tuple[Listener, Robot, NodeProcess]
+_NAMESPACES = itertools.count()
+
+
+def next_namespace() -> str:
+    """A namespace no other test of this run uses (``/pol<k>``)."""
+    return f"/pol{next(_NAMESPACES)}"
 
 
 @pytest.fixture(scope="module")
@@ -130,10 +138,13 @@ def start(tmp_path: Path, model: Path) -> Iterator[Callable[..., Started]]:
     made: list[Started] = []
 
     def factory(timer: bool = True, **params: ParamValue) -> Started:
-        lis = Listener(f"fake_robot_{len(made)}", DOMAIN_ID)
+        ns = next_namespace()  # its topics are its own: nothing left of another test can match them
+        lis = Listener(f"fake_robot_{len(made)}", DOMAIN_ID, namespace=ns)
         robot = Robot(lis, timer)
         params = {"model": str(model), "rate_hz": RATE, "scan_timeout": TIMEOUT, **params}
-        proc = NodeProcess("policy_node", params, DOMAIN_ID, tmp_path / f"policy{len(made)}.log")
+        proc = NodeProcess(
+            "policy_node", params, DOMAIN_ID, tmp_path / f"policy{len(made)}.log", ["-r", f"__ns:={ns}"]
+        )
         made.append((lis, robot, proc))
         assert proc.wait_log(" trigger at ", 60.0), proc.log()
         return lis, robot, proc
@@ -406,7 +417,7 @@ def in_process_node(**params: ParamValue) -> Iterator[Any]:
     from curinav_ros.ros.policy_node import PolicyNode
 
     context = rclpy.Context()
-    rclpy.init(context=context, domain_id=55)
+    rclpy.init(context=context, domain_id=ros_domain(1))  # never spun: a domain of its own
     node = None
     try:
         overrides = [Parameter(k, value=v) for k, v in params.items()]

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import ros_domain
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from nav_msgs.msg import OccupancyGrid, Odometry
 from rosgraph_msgs.msg import Clock
@@ -26,7 +27,7 @@ from curinav_ros.ros import messages as m
 from curinav_ros.ros import qos
 from curinav_ros.ros.harness import Listener, NodeProcess, ParamValue, ros_env
 
-DOMAIN_ID = 53
+DOMAIN_ID = ros_domain()  # the run's own (conftest)
 CFG = SimConfig()
 RATE = 10.0
 

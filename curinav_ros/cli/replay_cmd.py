@@ -15,7 +15,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         "storage; any LaserScan shape) and runs policy_node's own callbacks on its goal, odometry "
         "and scan messages, scan by scan (trigger scan, the bag's log time as the clock). Prints "
         "the agreement with the recorded commands (forward / left / right / stop, the first "
-        "recorded command after each replayed one) and both action distributions.",
+        "recorded command after each replayed one) and both action distributions. The replay's "
+        "node joins no ROS graph: by default it is on a free DDS domain of its own with discovery "
+        "off, never on domain 0 or $ROS_DOMAIN_ID, so a live robot never sees its publishers; "
+        "--domain N puts it on domain N (localhost discovery).",
     )
     p.add_argument("bag", type=Path, help="rosbag2 bag directory or .mcap / .db3 file")
     p.add_argument("--model", default="", help="policy checkpoint (default: the bundled generalist policy)")
@@ -29,6 +32,11 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--rate-hz", type=float, default=10.0, help="policy_node's rate_hz (default 10)")
     p.add_argument("--scan-timeout", type=float, default=0.5, help="policy_node's scan_timeout (default 0.5)")
+    p.add_argument(
+        "--domain", type=int, default=None, metavar="N",
+        help="DDS domain (0..101) of the replay's node, discoverable on this machine (default: a "
+        "private domain, discovery off: it joins nobody's graph)",
+    )
     p.add_argument("-o", "--out", type=Path, default=None, help="PNG of the path and the disagreements")
     p.add_argument("--csv", type=Path, default=None, help="CSV: one row per replayed command")
     p.set_defaults(func=run)
@@ -48,6 +56,7 @@ def run(args: argparse.Namespace) -> int:
             cmd_topic=args.cmd_topic,
             goal=args.goal,
             params={"rate_hz": args.rate_hz, "scan_timeout": args.scan_timeout},
+            domain=args.domain,
         )
     except BagError as exc:
         print(f"curinav replay: error: {exc}", file=sys.stderr)

@@ -1,7 +1,8 @@
 """Run the nodes as separate processes and watch their topics (the demo and the tests).
 
 Everything stays on this machine: the child processes and the listening node
-get ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` and the caller's domain id.
+get ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` and the caller's domain id (given,
+or ``$ROS_DOMAIN_ID`` as it is: nothing here picks a domain of its own).
 """
 
 from __future__ import annotations
@@ -18,12 +19,18 @@ from typing import Any
 ParamValue = bool | int | float | str
 
 
-def ros_env(domain_id: int) -> dict[str, str]:
-    """The environment for localhost-only DDS on ``domain_id``."""
+def env_domain() -> int:
+    """``$ROS_DOMAIN_ID`` (0, ROS's default, when unset or empty)."""
+    text = os.environ.get("ROS_DOMAIN_ID", "").strip()
+    return int(text) if text else 0
+
+
+def ros_env(domain_id: int | None = None) -> dict[str, str]:
+    """The environment for localhost-only DDS on ``domain_id`` (None: ``$ROS_DOMAIN_ID``)."""
     env = dict(os.environ)
     env.update(
         ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
-        ROS_DOMAIN_ID=str(domain_id),
+        ROS_DOMAIN_ID=str(env_domain() if domain_id is None else domain_id),
         PYTHONUNBUFFERED="1",
         RCUTILS_COLORIZED_OUTPUT="0",
     )
@@ -47,7 +54,7 @@ class NodeProcess:
         self,
         node: str,
         params: dict[str, ParamValue],
-        domain_id: int,
+        domain_id: int | None,
         log_path: str | Path,
         extra_ros_args: Sequence[str] = (),
     ) -> None:
@@ -91,16 +98,17 @@ class NodeProcess:
 
 
 class Listener:
-    """An rclpy node in this process, in its own context on ``domain_id``, recording messages."""
+    """An rclpy node in this process, in its own context on ``domain_id``, recording messages;
+    relative topic names resolve in ``namespace``."""
 
-    def __init__(self, name: str, domain_id: int) -> None:
+    def __init__(self, name: str, domain_id: int | None = None, namespace: str = "") -> None:
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
 
         os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
         self.context = rclpy.Context()
-        rclpy.init(context=self.context, domain_id=domain_id)
-        self.node = rclpy.create_node(name, context=self.context)
+        rclpy.init(context=self.context, domain_id=env_domain() if domain_id is None else domain_id)
+        self.node = rclpy.create_node(name, namespace=namespace or None, context=self.context)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.messages: dict[str, list[Any]] = {}

@@ -9,6 +9,13 @@ staleness checks see the recording's timing. Its command publisher is replaced
 by a list, so every command it would have sent is kept with the action
 probabilities and value behind it. Each such command is compared with the
 first recorded command after it (before its next one).
+
+The node's DDS participant joins nobody's graph unless asked: by default it is on a
+domain leased for the replay (:func:`~curinav_ros.ros.domains.lease_domains`: none of its
+ports bound on this host) with automatic discovery off, so no participant anywhere
+discovers it, and a live robot's graph (ROS's default domain 0, or ``$ROS_DOMAIN_ID``)
+never sees its command publisher. ``domain=N`` puts it on domain N with localhost-only
+discovery instead.
 """
 
 from __future__ import annotations
@@ -24,9 +31,9 @@ import numpy as np
 
 from curinav_ros.ros import messages as m
 from curinav_ros.ros.bag import BagError, bag_topics, read_messages
+from curinav_ros.ros.domains import DomainError, check_domain, lease_domains
 
 ACTIONS = ("forward", "left", "right", "stop")
-REPLAY_DOMAIN = 0  # the node's context is never spun; its participant discovers only this machine
 
 
 def command_class(linear: float, angular: float, eps: float = 1e-6) -> str:
@@ -75,6 +82,8 @@ class ReplayResult:
     path: list[tuple[float, float, float]] = field(default_factory=list)
     goals: list[tuple[float, float]] = field(default_factory=list)
     grid: Any = None  # the bag's OccupancyGrid, if any
+    domain: int = -1  # the DDS domain of the replay's node
+    discovery: str = ""  # its ROS_AUTOMATIC_DISCOVERY_RANGE: OFF (private) or LOCALHOST
 
     @property
     def compared(self) -> list[Decision]:
@@ -151,11 +160,13 @@ def replay_bag(
     cmd_topic: str | None = None,
     goal: Sequence[float] | None = None,
     params: dict[str, Any] | None = None,
+    domain: int | None = None,
 ) -> ReplayResult:
     """Run policy_node's callbacks on the bag's messages; BagError when the bag does not fit.
 
     ``goal``: (x, y) in the odometry frame, for bags without a goal topic (it replaces the
     bag's goals). ``params``: further policy_node parameters (e.g. ``below_min_is_obstacle``).
+    ``domain``: None, a private domain with discovery off; N, domain N (localhost discovery).
     """
     import rclpy
     from rclpy.parameter import Parameter
@@ -184,11 +195,17 @@ def replay_bag(
     if "/map" in topics and topics["/map"] == "nav_msgs/msg/OccupancyGrid":
         wanted.add("/map")
 
+    try:
+        lease = lease_domains(1) if domain is None else None
+        domain_id = lease.domains[0] if lease is not None else check_domain(domain)
+    except DomainError as exc:
+        raise BagError(f"replay: {exc}") from None
+    discovery = "OFF" if domain is None else "LOCALHOST"
     context = rclpy.Context()
     saved = os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE")
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"  # read when the context starts
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = discovery  # read when the context starts
     try:
-        rclpy.init(context=context, domain_id=REPLAY_DOMAIN)
+        rclpy.init(context=context, domain_id=domain_id)
     finally:
         if saved is None:
             os.environ.pop("ROS_AUTOMATIC_DISCOVERY_RANGE", None)
@@ -206,7 +223,7 @@ def replay_bag(
         clock = [0.0]
         node._now = lambda: clock[0]
         node.cmd_pub, node.state_pub = _Capture(), _Capture()
-        result = ReplayResult(str(bag), node.policy.source, used)
+        result = ReplayResult(str(bag), node.policy.source, used, domain=domain_id, discovery=discovery)
         if goal is not None:
             node._on_goal(m.make_goal(float(goal[0]), float(goal[1]), m.to_stamp(0.0), node.p["odom_frame"]))
             result.goals.append((float(goal[0]), float(goal[1])))
@@ -255,6 +272,8 @@ def replay_bag(
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown(context=context)
+        if lease is not None:
+            lease.release()
 
 
 def plot_replay(result: ReplayResult, out: str | Path, dpi: int = 110) -> Path:
