@@ -136,3 +136,69 @@ def test_a_subnormal_angle_increment_is_a_scan_error():
         assert "describe" in str(exc)
     else:
         raise AssertionError("no ScanError")
+
+
+@st.composite
+def valid_laser_scans(draw):
+    """Scans a driver could send: consistent angles that cover the model's field of view
+    (either direction), 0 <= range_min < range_max, finite readings or +inf (nothing in range)."""
+    inc = draw(st.floats(min_value=0.004, max_value=0.05))
+    angle_min = draw(st.floats(min_value=-math.pi, max_value=-math.pi / 2 - 0.02))
+    n = int(math.ceil((math.pi / 2 + 0.02 - angle_min) / inc)) + 1 + draw(st.integers(0, 30))
+    angle_max = angle_min + inc * (n - 1)
+    range_min = draw(st.floats(min_value=0.0, max_value=0.3))
+    range_max = draw(st.floats(min_value=1.0, max_value=40.0))
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))  # the readings: cheap to draw
+    ranges = rng.uniform(range_min, range_max, n)
+    ranges[rng.random(n) < draw(st.floats(0.0, 0.9))] = math.inf
+    ranges[rng.random(n) < 0.05] = range_min  # the edges of the valid interval too
+    ranges[0] = ranges[n // 2] = ranges[-1] = range_max / 2  # some readings are in range
+    if draw(st.booleans()):  # a scanner that turns the other way
+        return ranges[::-1].copy(), angle_max, angle_min, -inc, range_min, range_max
+    return ranges, angle_min, angle_max, inc, range_min, range_max
+
+
+@FUZZ
+@given(scan=valid_laser_scans())
+def test_valid_laser_scans_are_accepted(scan):
+    """The other side of the fuzz test above: an adapter that raised ScanError for every scan
+    would pass it; every valid scan must give an observation."""
+    ranges, a_min, a_max, inc, r_min, r_max = scan
+    out = ScanAdapter(LASER).adapt(ranges, a_min, a_max, inc, r_min, r_max)
+    assert out.ranges.shape == (LASER.num_beams,) and np.all(np.isfinite(out.ranges))
+    assert np.all((out.ranges >= 0.0) & (out.ranges <= LASER.max_range))
+
+
+@st.composite
+def valid_map_files(draw):
+    """A map_server YAML + binary PGM with every field right and some free pixels."""
+    w = draw(st.integers(min_value=1, max_value=40))
+    h = draw(st.integers(min_value=1, max_value=40))
+    occupied = np.array(draw(st.lists(st.booleans(), min_size=w * h, max_size=w * h))).reshape(h, w)
+    occupied.flat[draw(st.integers(0, w * h - 1))] = False  # at least one free cell
+    doc = {
+        "image": "m.pgm",
+        "resolution": draw(st.floats(min_value=0.001, max_value=0.2)),
+        "origin": [draw(st.floats(-50, 50)), draw(st.floats(-50, 50)), 0.0],
+        "negate": 0,
+        "occupied_thresh": 0.65,
+        "free_thresh": 0.196,
+        "mode": draw(st.sampled_from(["trinary", "scale"])),
+    }
+    pixels = np.where(occupied, 0, 254).astype(np.uint8)  # image row 0 is the top
+    return yaml.safe_dump(doc), f"P5\n{w} {h}\n255\n".encode() + pixels.tobytes(), occupied, doc
+
+
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(files=valid_map_files())
+def test_valid_map_files_load_with_their_cells(files):
+    """A loader that raised MapError for everything would pass the fuzz test above: valid
+    files must load, with the image's cells (flipped: row 0 of the grid is the bottom)."""
+    text, image, occupied, doc = files
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "m.yaml"
+        path.write_text(text)
+        (Path(folder) / "m.pgm").write_bytes(image)
+        grid = load_map(path)
+    assert grid.resolution == doc["resolution"]
+    np.testing.assert_array_equal(grid.occupied, occupied[::-1])
