@@ -31,6 +31,37 @@ def pytest_configure(config: pytest.Config) -> None:
         raise pytest.UsageError(f"CURINAV_TEST_DOMAIN: {exc}") from None
     os.environ["ROS_DOMAIN_ID"] = str(_LEASE.domains[0])
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    warm_numba_cache()
+
+
+CACHED_KERNELS = ("laser", "mapcheck", "observation", "task", "walls", "world")  # @njit(cache=True)
+
+
+def warm_numba_cache() -> None:
+    """Compile every cached numba kernel once, here, when their cache files are missing (a
+    fresh clone): otherwise the first tests that start processes (trainer workers, nodes)
+    compile them at the same moment and race to write the same cache files."""
+    cache = Path(__file__).resolve().parent.parent / "curinav_ros" / "core" / "__pycache__"
+    have = {p.name.split(".")[0] for p in cache.glob("*.nbi")} if cache.is_dir() else set()
+    if have >= set(CACHED_KERNELS):
+        return
+    from curinav_ros.core import EpisodeSampler, NavSim, RobotConfig, TaskConfig, load_map
+    from curinav_ros.core.mapcheck import distance_sq
+    from curinav_ros.core.scan_adapter import ScanAdapter
+
+    grid = load_map("map1")
+    sim = NavSim("map1", 2)
+    rng = np.random.default_rng(0)
+    sim.reset(seed=0)
+    sim.step(np.zeros(2, dtype=np.int64))
+    sampler = EpisodeSampler(grid, RobotConfig(), TaskConfig())
+    e = sampler.sample(rng)
+    sampler.geodesic_distance(e.x, e.y, e.goal_x, e.goal_y)
+    sampler.geodesic_distance(0.5, 0.5, 4.5, 3.0)
+    sampler.set_goal_distance_range(1.0, 3.0)
+    sampler.sample(rng)
+    distance_sq(grid.occupied)
+    ScanAdapter(sim.config.laser).adapt(np.full(360, 2.0), -np.pi, np.pi - np.pi / 180, np.pi / 180, 0.1, 8.0)
 
 
 def pytest_report_header(config: pytest.Config) -> str:

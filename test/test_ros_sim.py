@@ -145,9 +145,11 @@ def test_realtime_stale_command_counts_as_zero(tmp_path: Path, listener: Listene
         assert listener.spin_until(stopped, 30.0), proc.log()
         reported = [o.twist.twist.angular.z for o in odoms[n0:]]
         turns = sum(w != 0.0 for w in reported)
-        # periods within cmd_timeout of the command: timeout x rate, +2 for the timer's phase and
-        # a late tick followed by an on-time one
-        assert 1 <= turns <= timeout * RATE + 2, reported
+        # The turning periods lie within cmd_timeout of the command's arrival, by the node's own
+        # clock (the states' stamps), however late the timer ticked on a loaded machine: from the
+        # first to the last, at most cmd_timeout (plus one period for where the arrival fell).
+        turning = [m.from_stamp(o.header.stamp) for o in odoms[n0:] if o.twist.twist.angular.z != 0.0]
+        assert turns >= 1 and turning[-1] - turning[0] <= timeout + 1.0 / RATE + 1e-6, (turning, reported)
         yaws = np.unwrap([yaw(o) for o in odoms[n0 - 1 :]])
         assert yaws[-1] - yaws[0] == pytest.approx(turns * CFG.robot.turn_step, abs=1e-9)
     finally:
@@ -172,10 +174,25 @@ def test_lockstep_steps_once_per_command_and_publishes_clock(
     odoms = listener.record(Odometry, "/ls/odom", qos.SENSOR_READER)
     clocks = listener.record(Clock, "/clock", qos.CLOCK)
     episodes = listener.record(String, "/ls/episode", qos.EPISODE)
+    goals = listener.record(PoseStamped, "/ls/goal_pose", qos.LATCHED, key="ls_goals1")
     pub = listener.node.create_publisher(Twist, "/ls/cmd_vel", qos.COMMAND)
     assert listener.spin_until(lambda: odoms, 20.0), lockstep.log()  # resent while idle
     assert listener.spin_until(lambda: pub.get_subscription_count() > 0, 10.0)
-    start = odoms[-1]
+    # A fresh episode first, whatever the module's other tests did to this node before
+    # (its step count decides when the step cap ends the episode below).
+    client = listener.node.create_client(Trigger, "/ls/reset")
+    assert client.wait_for_service(timeout_sec=10.0)
+    n_goals = len(goals)
+    future = client.call_async(Trigger.Request())
+    assert listener.spin_until(future.done, 10.0) and future.result().success
+    assert listener.spin_until(lambda: len(goals) > n_goals, 10.0), lockstep.log()
+    begun = m.from_stamp(goals[-1].header.stamp)  # the new episode's first state has this stamp
+    assert listener.spin_until(
+        lambda: any(m.from_stamp(o.header.stamp) >= begun - 1e-6 for o in odoms), 10.0
+    ), lockstep.log()
+    start = next(o for o in odoms if m.from_stamp(o.header.stamp) >= begun - 1e-6)
+    assert m.from_stamp(start.header.stamp) == pytest.approx(begun, abs=1e-6)
+    first_episode = len(episodes)
     turn = Twist()
     turn.angular.z = -CFG.robot.turn_step * RATE
     t0 = m.from_stamp(start.header.stamp)
@@ -200,9 +217,14 @@ def test_lockstep_steps_once_per_command_and_publishes_clock(
     pub.publish(turn)
     listener.spin_until(lambda: state_after(4) is not None, 10.0)
     pub.publish(turn)
-    assert listener.spin_until(lambda: episodes, 10.0), lockstep.log()
-    record = json.loads(episodes[0].data)
-    assert record["outcome"] == "timeout" and record["steps"] == 5 and record["episode"] == 1
+
+    def timeouts() -> list[dict]:
+        records = [json.loads(e.data) for e in episodes[first_episode:]]
+        return [r for r in records if r["outcome"] == "timeout"]
+
+    assert listener.spin_until(timeouts, 10.0), lockstep.log()
+    record = timeouts()[0]
+    assert record["steps"] == 5, record
     assert record["t_end"] == pytest.approx(t0 + 5 / RATE, abs=1e-6)
     assert record["start"][:2] == pytest.approx(list(xy(start)), abs=1e-3)
 

@@ -402,6 +402,24 @@ def _start_cli(*args: str, cwd: Path) -> subprocess.Popen:
     )
 
 
+def _read_until(proc: subprocess.Popen, text: str, timeout: float) -> str:
+    """The output of ``proc`` up to and including the first line holding ``text`` (asserts it
+    comes within ``timeout`` s, before the process ends)."""
+    assert proc.stdout is not None
+    fd = proc.stdout.fileno()  # read unbuffered, so communicate() later misses nothing
+    seen = b""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if select.select([fd], [], [], 0.5)[0]:
+            chunk = os.read(fd, 65536)
+            if not chunk:
+                break
+            seen += chunk
+            if text.encode() in seen:
+                return seen.decode()
+    raise AssertionError(f"no line with {text!r} within {timeout} s: {seen.decode()}")
+
+
 def _stop_group(proc: subprocess.Popen, sig: int = signal.SIGTERM) -> tuple[int, str]:
     try:
         os.killpg(proc.pid, sig)
@@ -442,9 +460,11 @@ def test_evaluate_stopped_by_group_signal_writes_nothing_half(tmp_path):
         "evaluate", "--model", str(default_model_path()), "--maps", "map1", "map2", "map3", "map4",
         "--episodes", "300", "--out", str(out), cwd=tmp_path,
     )  # fmt: skip
-    time.sleep(6.0)  # imports done, the first maps being evaluated
-    assert proc.poll() is None, proc.communicate()[0]
+    # the first progress line: imports done, the signal handlers in place, map1 being evaluated
+    seen = _read_until(proc, "evaluate: map 1/4 map1: ", 180.0)
+    assert proc.poll() is None, seen + proc.communicate()[0]
     code, output = _stop_group(proc)
+    output = seen + output
     assert code == 128 + signal.SIGTERM, output
     assert "curinav evaluate: interrupted by SIGTERM" in output, output
     assert not out.exists() or list(out.iterdir()) == []
