@@ -120,6 +120,28 @@ def assert_own_help(exe: str, text: str) -> None:
         assert f"{name:<14} {type_}" in text, (name, text)
 
 
+# What an install's share/curinav_ros must hold (README "Installing"): every such file of the
+# source tree, byte for byte.
+SHARED = (
+    "package.xml", "launch/*.launch.py", "rviz/*.rviz", "config/*.yaml", "maps/*.yaml", "maps/*.pgm",
+    "maps/episodes/*.json", "maps/heldout/*.yaml", "maps/heldout/*.pgm", "maps/heldout/episodes/*.json",
+    "maps/halls/*.yaml", "maps/halls/*.pgm", "maps/validation/*.yaml", "maps/validation/*.pgm",
+)  # fmt: skip
+
+
+def check_share(src: Path, share: Path) -> None:
+    """``share`` has every SHARED file of ``src``, identical; each pattern matches something."""
+    for pattern in SHARED:
+        files = sorted(src.glob(pattern))
+        assert files, pattern
+        for f in files:
+            rel = f.relative_to(src)
+            assert (share / rel).is_file(), f"{rel} is not installed in {share}"
+            assert (share / rel).read_bytes() == f.read_bytes(), rel
+    for name in ("heldout", "halls", "validation"):
+        assert len(list((share / "maps" / name).glob("*.yaml"))) >= 2, name
+
+
 def test_colcon_build_installs_ros2_run_executables(tmp_path: Path) -> None:
     colcon = shutil.which("colcon", path=str(VENV_PREFIX / "bin")) or shutil.which("colcon")
     assert colcon, "colcon (colcon-common-extensions) is not installed"
@@ -165,6 +187,7 @@ def test_colcon_build_installs_ros2_run_executables(tmp_path: Path) -> None:
     module_file, share = res.stdout.split()
     assert module_file.startswith(str(install / "curinav_ros" / "lib")), res.stdout
     assert share == str(install / "curinav_ros" / "share" / "curinav_ros")
+    check_share(src, Path(share))  # launch, rviz, config and every map family, installed
     # It starts: sim_node loads a bundled map from the install space and publishes.
     start_and_stop(["bash", "-c", f"{source}exec {paths[0]} --ros-args -p map:=map2"], env, "map2: realtime")
 
@@ -197,6 +220,7 @@ def test_pip_install_puts_launchers_where_ros2_run_looks(tmp_path: Path) -> None
     paths = check_prefix(env, prefix)
     for path in paths:
         assert 'exec "$(dirname' in Path(path).read_text()  # the launcher, exec'ing <prefix>/bin/<exe>
+    check_share(src, prefix / "share" / "curinav_ros")
     start_and_stop([paths[0], "--ros-args", "-p", "map:=map3"], env, "map3: realtime")
 
 

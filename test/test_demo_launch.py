@@ -3,6 +3,7 @@ executables, parameters and options that exist."""
 
 from __future__ import annotations
 
+import importlib
 import re
 import shlex
 import subprocess
@@ -154,7 +155,13 @@ def test_launch_file_names_existing_executables_and_parameters(monkeypatch: pyte
     assert args.monitor_only and (args.map, args.episodes, args.out) == ("map1", 20, "demo_trajectories.png")
     (handler,) = [e for e in entities if kind(e) == "RegisterEventHandler"]
     assert handler.args[0].kwargs["target_action"] is monitor  # the launch ends with the recorder
-    # the executables exist: entry points of the package
-    setup = (REPO / "setup.py").read_text()
-    for exe in ("sim_node", "policy_node"):
-        assert f'"{exe}": "curinav_ros.ros.{exe}:main"' in setup
+    # the executables exist: console scripts of the installed distribution, each one the
+    # node's main (test_colcon runs them through ros2 run's lookup)
+    from importlib.metadata import entry_points
+
+    mine = [e for e in entry_points(group="console_scripts") if e.dist and e.dist.name == "curinav_ros"]
+    scripts = {e.name: e for e in mine}
+    for node in nodes:
+        exe = node.kwargs["executable"]
+        assert scripts[exe].value == f"curinav_ros.ros.{exe}:main", exe
+        assert scripts[exe].load() is importlib.import_module(f"curinav_ros.ros.{exe}").main

@@ -102,3 +102,43 @@ def test_every_key_is_in_rosdistro() -> None:
         assert in_jazzy or re.search(rf"^{re.escape(key)}:", rules, re.M), key
     for key in NOT_KEYS:
         assert not re.search(rf"^{re.escape(key)}:", rules, re.M), key
+
+
+# A third-party module the package imports -> the rosdep key that provides it ("pip": the
+# README's pip line, no usable key; "optional": imported only where present, with a fallback).
+KEY_OF_MODULE = {
+    "numpy": "python3-numpy", "yaml": "python3-yaml", "matplotlib": "python3-matplotlib",
+    "numba": "python3-numba", "gymnasium": "python3-gymnasium-pip", "tf2_ros": "tf2_ros_py",
+    "torch": "pip", "pymunk": "pip", "rosbags": "pip",
+    "PIL": "optional",  # maps.read_image: non-PGM images only (matplotlib depends on Pillow)
+    "builtin_interfaces": "optional", "rcl_interfaces": "optional",  # come with rclpy
+}  # fmt: skip
+
+
+def imported_modules() -> set[str]:
+    """Top-level names of every module curinav_ros/ and launch/ import, without the standard
+    library and the package itself (read from the code, not from package.xml)."""
+    import sys
+
+    found: set[str] = set()
+    for path in [*(REPO / "curinav_ros").rglob("*.py"), *(REPO / "launch").glob("*.py")]:
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Import):
+                found |= {a.name.split(".")[0] for a in node.names}
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                found.add(node.module.split(".")[0])
+    return {m for m in found if m not in sys.stdlib_module_names and m != "curinav_ros"}
+
+
+def test_every_imported_module_has_its_key() -> None:
+    """The code's imports against package.xml: a ROS package it imports is an exec_depend of
+    that name, a Python one is behind its key (or in the README's pip line)."""
+    keys = set(package_keys())
+    modules = imported_modules()
+    assert {"rclpy", "numpy", "torch", "sensor_msgs", "launch_ros"} <= modules, modules  # the scan works
+    for module in sorted(modules):
+        key = KEY_OF_MODULE.get(module, module)  # a ROS package: its own name
+        if key == "pip":
+            assert module in PIP_ONLY, module
+        elif key != "optional":
+            assert key in keys, f"curinav_ros imports {module}, but package.xml has no <exec_depend>{key}"

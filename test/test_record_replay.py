@@ -96,7 +96,9 @@ def test_sim_node_records_a_bag_and_publishes_markers(tmp_path: Path) -> None:
             assert lis.spin_until(lambda n=n: len(markers) > n, 20.0), proc.log()
         path = markers[-1].markers[3].points
         assert len(path) == 3  # start + 2 steps
-        assert math.hypot(path[2].x - path[0].x, path[2].y - path[0].y) <= 2 * CFG.robot.forward_step + 1e-6
+        # each forward command moved the robot one forward step (the episode goes on: no collision)
+        for a, b in zip(path[:-1], path[1:], strict=True):
+            assert math.hypot(b.x - a.x, b.y - a.y) == pytest.approx(CFG.robot.forward_step, abs=1e-6)
         assert (markers[-1].markers[0].pose.position.x, markers[-1].markers[0].pose.position.y) == (
             pytest.approx((path[2].x, path[2].y))
         )
@@ -287,7 +289,7 @@ def test_replay_command_line(tmp_path: Path, model: Path, capsys: pytest.Capture
 def test_rviz_config_shows_what_the_nodes_publish_and_has_the_goal_tool() -> None:
     """rviz/curinav.rviz: map, scan, markers and goal displays on the nodes' topics with QoS that
     matches their publishers, the fixed frame sim_node's odom frame, and the 2D Goal Pose tool on
-    the goal topic the nodes read (volatile, as their live goal readers); installed by setup.py."""
+    the goal topic the nodes read (volatile, as their live goal readers)."""
     import yaml
 
     from curinav_ros.ros import sim_node
@@ -309,7 +311,7 @@ def test_rviz_config_shows_what_the_nodes_publish_and_has_the_goal_tool() -> Non
     (goal_tool,) = [t for t in manager["Tools"] if t["Class"] == "rviz_default_plugins/SetGoal"]
     assert goal_tool["Topic"]["Value"] == "/goal_pose"
     assert goal_tool["Topic"]["Durability Policy"] == "Volatile"
-    assert 'glob("rviz/*.rviz")' in (repo / "setup.py").read_text()
+    # installed: test_colcon checks the share/ of a colcon build and of a wheel (check_share)
 
 
 # -- the replay's DDS participant -------------------------------------------------------

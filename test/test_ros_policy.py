@@ -164,11 +164,44 @@ def test_no_goal_gives_zero_commands(start: Callable[..., Started]) -> None:
     assert all(c == (0.0, 0.0) for c in cmds), cmds
 
 
-def test_timer_trigger_drives_on_360_beam_scans_with_inf_and_nan(start: Callable[..., Started]) -> None:
-    lis, robot, proc = start()
+def policy_commands(
+    model: Path, scan: LaserScan, pose: np.ndarray, goal: tuple[float, float], n: int
+) -> list[tuple[float, float]]:
+    """The first ``n`` commands the policy gives for one scan and pose held still, computed
+    here (ScanAdapter -> make_observation -> Policy.act, LSTM state carried from a new goal)."""
+    ref = Policy.load(model)
+    ref.reset()
+    robot_cfg = ref.sim_config.robot
+    velocity = {0: (robot_cfg.forward_step * RATE, 0.0), 1: (0.0, robot_cfg.turn_step * RATE),
+                2: (0.0, -robot_cfg.turn_step * RATE)}
+    adapter = ScanAdapter(ref.sim_config.laser)
+    obs = make_observation(adapter.adapt(*m.scan_fields(as_received(scan))).ranges, pose, np.asarray(goal),
+                           ref.sim_config.laser.max_range, encoding=ref.sim_config.observation)
+    return [velocity[ref.act(obs)] for _ in range(n)]
+
+
+def driven_like_the_policy(robot: Robot, proc: NodeProcess, model: Path, scan: LaserScan) -> None:
+    """Timer trigger, the scan and the pose held still: from the goal on, the commands are
+    exactly the policy's sequence for that observation (not merely some valid non-zero ones)."""
+    fixed = np.array(scan.ranges, dtype=np.float32)
+    fields = {k: getattr(scan, k) for k in ("angle_min", "angle_max", "angle_increment")}
+    n_beams = len(fixed)
+    # the same readings every period, stamped now
+    robot.make_scan = lambda t: scan_msg(n_beams, 360.0, t, ranges=fixed, **fields)
+    n = len(robot.cmds)
     robot.give_goal(proc)
-    cmds = robot.next_commands(10)
-    assert all(is_valid(c) and c != (0.0, 0.0) for c in cmds), cmds  # the policy drives
+    cmds = [command(c) for c in robot.cmds[n:]]
+    first = next(i for i, c in enumerate(cmds) if c != (0.0, 0.0))  # zeros until the goal came
+    cmds = cmds[first:] + robot.next_commands(12)
+    expected = policy_commands(model, scan, robot.pose, GOAL, len(cmds))
+    np.testing.assert_allclose(cmds, expected, rtol=0, atol=1e-9)
+
+
+def test_timer_trigger_drives_on_360_beam_scans_with_inf_and_nan(
+    start: Callable[..., Started], model: Path
+) -> None:
+    lis, robot, proc = start(scan_timeout=60.0)  # on a loaded machine no scan goes stale
+    driven_like_the_policy(robot, proc, model, scan_msg(360, 360.0, 1.0))  # 10 % inf, 10 % NaN
     assert "scan: 360 readings over 360 deg -> 72 beams" in proc.log()
 
 
@@ -224,14 +257,11 @@ def test_command_is_the_policy_action_on_the_adapted_scan(
     assert f"scan: {beams} readings over {fov_deg:.0f} deg" in proc.log()
 
 
-def test_narrow_scanner_warns_and_still_drives(start: Callable[..., Started]) -> None:
-    lis, robot, proc = start()
-    robot.make_scan = lambda t: scan_msg(241, 120.0, t)
-    robot.give_goal(proc)
+def test_narrow_scanner_warns_and_still_drives(start: Callable[..., Started], model: Path) -> None:
+    lis, robot, proc = start(scan_timeout=60.0)
+    driven_like_the_policy(robot, proc, model, scan_msg(241, 120.0, 1.0))
     assert proc.wait_log("covers only", 10.0), proc.log()
     assert "the missing sector is treated as unknown" in proc.log()
-    cmds = robot.next_commands(5)
-    assert all(is_valid(c) and c != (0.0, 0.0) for c in cmds), cmds
 
 
 # Scheduling slack for the bounds below: the machine may be loaded, so generous.

@@ -86,6 +86,14 @@ def test_training_improves_evaluated_reward(trained):
     model, _ = build_models(load_checkpoint(out / "checkpoint.pt"))
     after = evaluate(model, cfg.run.map, episodes, cfg.sim).summary()
     assert after["reward_mean"] > before["reward_mean"] + 1.0, (before, after)
+    # nor merely learnt to drive straight on: it beats a policy that always goes forward
+    forward = build_shared(cfg).actor_critic
+    with torch.no_grad():
+        forward.policy.weight.zero_()
+        forward.policy.bias.copy_(torch.tensor([20.0, 0.0, 0.0]))  # action 0: forward
+    straight = evaluate(forward, cfg.run.map, episodes, cfg.sim).summary()
+    assert after["reward_mean"] > straight["reward_mean"] + 1.0, (straight, after)
+    assert after["success_pct"] > straight["success_pct"], (straight, after)
 
 
 def test_checkpoint_round_trip_gives_identical_actions(trained):
