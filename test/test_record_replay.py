@@ -122,6 +122,12 @@ def test_sim_node_records_a_bag_and_publishes_markers(tmp_path: Path) -> None:
     msgs = list(read_messages(bag))
     times = [ns for _, ns, _ in msgs]
     assert times == sorted(set(times))  # strictly increasing
+    # log times are the messages' stamps (simulated time in lockstep), nudged by a few ns at most
+    # to keep a state and its command in order
+    stamped = [(ns, msg.header.stamp) for _, ns, msg in msgs if hasattr(msg, "header")]
+    assert len(stamped) >= 8
+    for ns, stamp in stamped:
+        assert 0 <= ns - (stamp.sec * 1_000_000_000 + stamp.nanosec) <= 10, (ns, stamp)
     names = [t.rsplit("/", 1)[1] for t, _, _ in msgs]
     assert names[0] == "map" and names.count("cmd_vel") == 3 and names.count("episode") == 1
     # each command comes right after a scan (the state it answered)

@@ -225,6 +225,11 @@ def test_lockstep_steps_once_per_command_and_publishes_clock(
     assert listener.spin_until(timeouts, 10.0), lockstep.log()
     record = timeouts()[0]
     assert record["steps"] == 5, record
+    # the episode record's fields (README "Episodes")
+    assert set(record) == {"episode", "outcome", "steps", "return", "map", "t_start", "start", "goal", "end",
+                           "t_end"}, record
+    assert record["map"] == "map1" and record["t_start"] == pytest.approx(begun, abs=1e-6)
+    assert len(record["start"]) == 3 and len(record["goal"]) == 2 and len(record["end"]) == 3
     assert record["t_end"] == pytest.approx(t0 + 5 / RATE, abs=1e-6)
     assert record["start"][:2] == pytest.approx(list(xy(start)), abs=1e-3)
 
