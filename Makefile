@@ -11,7 +11,7 @@ export CURINAV_TEST_DOMAIN ?=
 export AMENT_PREFIX_PATH := $(abspath $(VENV))
 PYTEST_ARGS ?=
 
-.PHONY: test venv lint bench clean demo
+.PHONY: test venv lint bench clean demo heldout-check
 
 venv: $(STAMP)
 
@@ -27,6 +27,10 @@ test: $(STAMP)
 # sim_node + policy_node over localhost DDS, bundled Map1 policy, 20 episodes, PNG of the paths.
 demo: $(STAMP)
 	$(PY) -m curinav_ros.demo --episodes 20 --map map1 --out demo_trajectories.png
+
+# the full held-out check (the tests regenerate one map per family): all 30 maps, bit for bit
+heldout-check: $(STAMP)
+	$(VENV)/bin/curinav map heldout --check
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from dataclasses import replace
 from pathlib import Path
 
@@ -66,16 +67,45 @@ def test_training_specs_cannot_draw_heldout_seeds() -> None:
 
 @pytest.mark.parametrize("family", FAMILIES)
 def test_stored_maps_regenerate_from_the_manifest(family: str) -> None:
-    """Generator drift is caught: every stored map of the family is what its manifest entry
-    generates, cell for cell, with the recorded digest."""
-    for entry in heldout.read_manifest()["maps"]:
-        if entry["family"] != family:
-            continue
+    """Generator drift is caught: the family's first stored map is what its manifest entry
+    generates, cell for cell, with the recorded digest. All 30: `make heldout-check`
+    (`curinav map heldout --check`), or CURINAV_FULL_HELDOUT=1 here."""
+    entries = [e for e in heldout.read_manifest()["maps"] if e["family"] == family]
+    assert len(entries) == 10, family
+    for entry in entries if os.environ.get("CURINAV_FULL_HELDOUT") == "1" else entries[:1]:
         spec = heldout.HeldoutMap(**{k: entry[k] for k in heldout.HeldoutMap.__dataclass_fields__})
         fresh = spec.generate()
         stored = load_map(heldout.map_path(spec.name))
         assert np.array_equal(fresh.occupied, stored.occupied), spec.name
         assert heldout.grid_digest(fresh) == entry["digest"], spec.name
+
+
+def test_map_heldout_check_command_passes_a_true_suite_and_names_a_changed_map(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """`curinav map heldout --check` (README) on a copy of the suite cut to one map per family:
+    exit 0; one stored cell changed: exit 1, naming that map."""
+    import shutil
+
+    doc = heldout.read_manifest()
+    first = {}
+    for entry in doc["maps"]:
+        first.setdefault(entry["family"], entry)
+    suite = tmp_path / "heldout"
+    suite.mkdir()
+    (suite / "manifest.json").write_text(json.dumps({**doc, "maps": list(first.values())}))
+    for entry in first.values():
+        for ext in (".yaml", ".pgm"):
+            shutil.copy(heldout.suite_dir() / f"{entry['name']}{ext}", suite)
+    assert main(["map", "heldout", "--check", "--out-dir", str(suite)]) == 0
+    assert "every map regenerates bit for bit from the manifest" in capsys.readouterr().out
+    victim = first[FAMILIES[1]]["name"]
+    pgm = suite / f"{victim}.pgm"
+    data = bytearray(pgm.read_bytes())
+    data[-1] = 0 if data[-1] else 254  # one cell: free <-> occupied
+    pgm.write_bytes(bytes(data))
+    assert main(["map", "heldout", "--check", "--out-dir", str(suite)]) == 1
+    assert f"regenerated maps differ from the stored ones: {victim}" in capsys.readouterr().out
 
 
 def test_stored_episodes_are_the_seeded_draw_with_their_geodesics() -> None:
