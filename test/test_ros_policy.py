@@ -397,30 +397,44 @@ def test_missing_model_exits_non_zero_with_one_line(tmp_path: Path) -> None:
     assert "cannot load model" in lines[0] and "nope.pt: no such checkpoint file" in lines[0]
 
 
-def test_unreadable_model_exits_non_zero_with_one_line(tmp_path: Path) -> None:
+def startup_error(**params: ParamValue) -> str:
+    """The StartupError of a PolicyNode built in this process (the line run_node logs before
+    exiting 1, as test_missing_model_exits_non_zero_with_one_line checks for real)."""
+    from curinav_ros.ros.params import StartupError
+
+    with pytest.raises(StartupError) as exc, in_process_node(**params):
+        pass
+    text = str(exc.value)
+    assert "\n" not in text, text  # one line
+    return text
+
+
+def test_unreadable_model_is_a_startup_error(tmp_path: Path) -> None:
     bad = tmp_path / "garbage.pt"
     bad.write_bytes(b"this is not a checkpoint" * 10)
-    code, lines = run_to_exit(tmp_path, {"model": str(bad)})
-    assert code == 1 and len(lines) == 1 and "garbage.pt: not a readable checkpoint" in lines[0], lines
+    assert "garbage.pt: not a readable checkpoint" in startup_error(model=str(bad))
 
 
-def test_other_architecture_and_beam_count_exit_non_zero(tmp_path: Path, model: Path) -> None:
+def test_other_architecture_and_beam_count_are_startup_errors(tmp_path: Path, model: Path) -> None:
     data = torch.load(model, weights_only=True)
     key = next(iter(data["actor_critic"]))
     data["actor_critic"][key] = torch.zeros(3, 3)
     torch.save(data, tmp_path / "arch.pt")
-    code, lines = run_to_exit(tmp_path, {"model": str(tmp_path / "arch.pt")})
-    assert code == 1 and len(lines) == 1 and "architecture mismatch" in lines[0], lines
+    assert "architecture mismatch" in startup_error(model=str(tmp_path / "arch.pt"))
     data = torch.load(model, weights_only=True)
     data["obs_size"] = 39  # a 36-beam observation with 72-beam weights
     torch.save(data, tmp_path / "beams.pt")
-    code, lines = run_to_exit(tmp_path, {"model": str(tmp_path / "beams.pt")})
-    assert code == 1 and len(lines) == 1 and "observation size mismatch" in lines[0], lines
+    assert "observation size mismatch" in startup_error(model=str(tmp_path / "beams.pt"))
 
 
-def test_bad_parameter_exits_non_zero_with_one_line(tmp_path: Path, model: Path) -> None:
-    code, lines = run_to_exit(tmp_path, {"model": str(model), "trigger": "sometimes"})
-    assert code == 1 and len(lines) == 1 and "'trigger' = 'sometimes' is not one of timer, scan" in lines[0]
+def test_bad_parameter_is_a_startup_error(model: Path) -> None:
+    text = startup_error(model=str(model), trigger="sometimes")
+    assert "'trigger' = 'sometimes' is not one of timer, scan" in text, text
+
+
+def test_missing_model_in_process_says_the_same(tmp_path: Path) -> None:
+    text = startup_error(model=str(tmp_path / "nope.pt"))
+    assert "cannot load model" in text and "nope.pt: no such checkpoint file" in text
 
 
 def test_stamped_commands(tmp_path: Path, model: Path) -> None:
