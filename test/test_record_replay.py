@@ -174,11 +174,15 @@ def test_policy_state_is_the_probabilities_and_value_of_each_choice(model: Path)
 
 
 # -- replay of a "real robot" bag -----------------------------------------------------
-def write_robot_bag(path: Path, storage: str, model: Path, n: int = 12) -> list[str]:
+def write_robot_bag(
+    path: Path, storage: str, model: Path, n: int = 12, differ: tuple[int, ...] = (3, 7),
+    goal_frame: str | None = None,
+) -> list[str]:
     """A 360-beam 360-degree scanner on /base_scan, odometry on /wheel/odom, TwistStamped on
     /cmd_vel, no goal topic, written by rosbags' Writer and serialiser. The recorded commands are
     the policy's own choice (computed here directly) except at scans 3 and 7. Returns the
-    policy's actions."""
+    policy's actions. ``differ``: the scans whose recorded command is not the policy's;
+    ``goal_frame``: also a /goal_pose (GOAL) in that frame, before the first scan."""
     from rosbags.rosbag2 import StoragePlugin, Writer
     from rosbags.typesys import Stores, get_typestore
 
@@ -208,6 +212,13 @@ def write_robot_bag(path: Path, storage: str, model: Path, n: int = 12) -> list[
         c_scan = w.add_connection("/base_scan", "sensor_msgs/msg/LaserScan", typestore=ts)
         c_odom = w.add_connection("/wheel/odom", "nav_msgs/msg/Odometry", typestore=ts)
         c_cmd = w.add_connection("/cmd_vel", "geometry_msgs/msg/TwistStamped", typestore=ts)
+        if goal_frame is not None:
+            c_goal = w.add_connection("/goal_pose", "geometry_msgs/msg/PoseStamped", typestore=ts)
+            goal_msg = T["geometry_msgs/msg/PoseStamped"](
+                header=Header(stamp=Time(sec=99, nanosec=0), frame_id=goal_frame),
+                pose=Pose(position=Point(x=GOAL[0], y=GOAL[1], z=0.0), orientation=Quat(x=0, y=0, z=0, w=1)),
+            )
+            w.write(c_goal, 99_000_000_000, ts.serialize_cdr(goal_msg, "geometry_msgs/msg/PoseStamped"))
         for k in range(n):
             t = 100.0 + k / RATE
             ns = int(round(t * 1e9))
@@ -242,7 +253,7 @@ def write_robot_bag(path: Path, storage: str, model: Path, n: int = 12) -> list[
             obs = make_observation(adapted.ranges, pose, np.asarray(GOAL), laser.max_range, encoding=encoding)
             action = ("forward", "left", "right")[policy.act(obs)]
             actions.append(action)
-            sent = action if k not in (3, 7) else ("left" if action != "left" else "right")
+            sent = action if k not in differ else ("left" if action != "left" else "right")
             v, om = velocity[sent]
             cmd = T["geometry_msgs/msg/TwistStamped"](
                 header=Header(stamp=stamp, frame_id="base_footprint"),
@@ -362,3 +373,47 @@ def test_replay_joins_no_graph_unless_asked(tmp_path: Path, model: Path, monkeyp
     with pytest.raises(BagError, match="outside 0..101"):
         replay_bag(bag, model=str(model), scan_topic="/base_scan", odom_topic="/wheel/odom", goal=GOAL,
                    domain=102)
+
+
+def test_replay_refuses_a_goal_in_another_frame(tmp_path: Path, model: Path) -> None:
+    """A bag goal in frame map: refused (no TF offline), so no goal and no driving command; the
+    same goal in odom is taken and the policy drives on every scan."""
+    kw = {"model": str(model), "scan_topic": "/base_scan", "odom_topic": "/wheel/odom"}
+    write_robot_bag(tmp_path / "in_map", "mcap", model, n=4, goal_frame="map")
+    refused = replay_bag(tmp_path / "in_map", **kw)
+    assert refused.goals == [] and refused.topics["goal"] == "/goal_pose"
+    assert all(d.action == "stop" and d.reason for d in refused.decisions)  # no goal: no driving
+    write_robot_bag(tmp_path / "in_odom", "mcap", model, n=4, goal_frame="odom")
+    taken = replay_bag(tmp_path / "in_odom", **kw)
+    assert taken.goals == [GOAL] and len(taken.decisions) == 4
+    assert all(d.reason == "" and d.action != "stop" for d in taken.decisions)
+
+
+def red_pixels(png: Path) -> int:
+    """Pixels of the plot in the colour of its disagreement marks (tab:red)."""
+    import matplotlib.image
+
+    rgb = (matplotlib.image.imread(png)[..., :3] * 255).astype(int)
+    return int((np.abs(rgb - np.array([214, 39, 40])).sum(axis=-1) < 60).sum())
+
+
+def test_replay_plot_marks_the_disagreements(tmp_path: Path, model: Path) -> None:
+    """The PNG, read back as pixels: a real image, and the two differing commands drawn as red
+    marks that a bag where every command agrees does not have (beyond the legend's one)."""
+    from curinav_ros.ros.replay import plot_replay
+
+    kw = {"model": str(model), "scan_topic": "/base_scan", "odom_topic": "/wheel/odom", "goal": GOAL}
+    write_robot_bag(tmp_path / "two", "mcap", model)
+    write_robot_bag(tmp_path / "none", "mcap", model, differ=())
+    two, none = replay_bag(tmp_path / "two", **kw), replay_bag(tmp_path / "none", **kw)
+    assert len([d for d in two.compared if d.action != d.recorded_action]) == 2
+    assert all(d.action == d.recorded_action for d in none.compared)
+    import matplotlib.image
+
+    images = {}
+    for name, result in (("two", two), ("none", none)):
+        png = plot_replay(result, tmp_path / f"{name}.png")
+        image = matplotlib.image.imread(png)
+        assert image.shape[0] > 200 and image.shape[1] > 200 and image[..., :3].std() > 0.05
+        images[name] = red_pixels(png)
+    assert images["two"] > images["none"] + 20, images
