@@ -41,7 +41,9 @@ def warm_numba_cache() -> None:
     """Compile every cached numba kernel once, here, when their cache files are missing (a
     fresh clone): otherwise the first tests that start processes (trainer workers, nodes)
     compile them at the same moment and race to write the same cache files."""
-    cache = Path(__file__).resolve().parent.parent / "curinav_ros" / "core" / "__pycache__"
+    import curinav_ros.core
+
+    cache = Path(curinav_ros.core.__file__).parent / "__pycache__"
     have = {p.name.split(".")[0] for p in cache.glob("*.nbi")} if cache.is_dir() else set()
     if have >= set(CACHED_KERNELS):
         return
