@@ -156,10 +156,19 @@ def test_cli_flags_override_the_config_and_resume_keeps_them(box, tmp_path):
 def test_a_new_run_refuses_a_directory_that_holds_a_run_unless_overwrite(box, tmp_path, capsys):
     out = tmp_path / "twice"
     argv = ["train", "--workers", "1", "--robots-per-worker", "2", "--steps", "200", "--map", str(box),
-            "--out", str(out), "--quiet"]  # fmt: skip
+            "--seed", "4", "--out", str(out)]  # fmt: skip
     assert main(argv) == 0
+    # the start banner comes before training: what, where, how to stop and continue
+    lines = capsys.readouterr().out.strip().splitlines()
+    banner = "\n".join(lines[:5])
+    assert lines[0].startswith(f"curinav train: icm_entropy_fast on {box}; 1 workers x 2 robots, seed 4")
+    assert "budget 200 env steps" in banner and f"run directory {out}" in banner
+    assert f"curinav train --out {out} --resume" in banner
+    assert "budget reached" in lines[-1]
+    resumed = Trainer(TrainConfig(), out, resume=True, total_env_steps=400)
+    resumed.counters["starts"] += 1  # as run() counts the new start before it prints the banner
+    assert "done in 1 earlier starts" in resumed.start_banner()[1]
     kept = {name: (out / name).read_bytes() for name in ("checkpoint.pt", "config.yaml", "run.log")}
-    capsys.readouterr()
     assert main(argv) == 2  # the same command again, without --resume
     err = capsys.readouterr().err
     assert str(out) in err and "checkpoint.pt" in err
@@ -167,7 +176,7 @@ def test_a_new_run_refuses_a_directory_that_holds_a_run_unless_overwrite(box, tm
     assert {name: (out / name).read_bytes() for name in kept} == kept  # nothing touched
     # --overwrite starts over: a first start again, and none of the old run's lines in run.log
     (out / "progress.csv").write_text("env_steps\n1\n")  # an old row that must not survive
-    assert main([*argv, "--overwrite"]) == 0
+    assert main([*argv, "--overwrite", "--quiet"]) == 0
     assert load_checkpoint(out / "checkpoint.pt")["counters"]["starts"] == 1
     progress = out / "progress.csv"
     assert not progress.exists() or progress.read_text().split("\n")[:2] != ["env_steps", "1"]

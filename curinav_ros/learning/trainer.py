@@ -275,6 +275,33 @@ class Trainer:
         self.shared.lr_scale[0] = float(self.counters["lr_scale"])
         self._seen = self.shared.totals()  # the per-row statistics are deltas since this
 
+    def start_banner(self) -> list[str]:
+        """What this start does, where it writes and how to stop and continue it:
+        the first progress line comes only after the first evaluation."""
+        cfg = self.config
+        run = cfg.run
+        if run.maps:
+            named = sum(isinstance(e, str) for e in run.maps)
+            maps = f"a stream of {len(run.maps)} map entries (run.maps: {named} named, "
+            maps += f"{len(run.maps) - named} generated)"
+        else:
+            maps = run.map
+        validation = ", ".join(run.validation_maps or (run.map,))
+        done = int(self.counters["env_steps"])
+        start = int(self.counters["starts"])
+        return [
+            f"curinav train: {cfg.variant} on {maps}; {run.workers} workers x {run.robots_per_worker} robots, "
+            f"seed {run.seed}",
+            f"  budget {run.total_env_steps:,} env steps"
+            + (f" ({done:,} done in {start - 1} earlier starts)" if done else "")
+            + (f", at most {run.max_wall_s:.0f} s" if run.max_wall_s > 0 else ""),
+            f"  validation every {run.eval_interval_s:g} s on {validation} ({run.eval_episodes} episodes); "
+            "a progress line follows each",
+            f"  run directory {self.out}: config.yaml, progress.csv, checkpoint.pt, best.pt, run.log",
+            "  Ctrl-C (or SIGTERM) stops and saves a checkpoint; continue with: "
+            f"curinav train --out {self.out} --resume",
+        ]
+
     # -- files -----------------------------------------------------------------
     def _claim_run_dir(self, overwrite: bool) -> None:
         """Keep a new run from mixing with, or replacing, the run already in
@@ -383,6 +410,9 @@ class Trainer:
         wall0 = self.counters["wall_seconds"]
         t0 = time.monotonic()
         self._log(f"start {start_index + 1}: {self.counters['env_steps']:,} env steps so far")
+        if progress:
+            for line in self.start_banner():
+                say(line)
         with StopRequest().installed() as stop:
             try:
                 start_children(children)
