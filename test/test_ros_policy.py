@@ -564,3 +564,15 @@ def test_max_hold_scans_parameter(model: Path) -> None:
     np.testing.assert_allclose(sector[2], 1.0, atol=1e-5)  # held, 2 scans old
     np.testing.assert_allclose(sector[3], 3.0, atol=1e-5)  # 3 scans old: filled from the neighbours
     np.testing.assert_allclose(obs[3][:30], 3.0, atol=1e-5)
+
+
+def test_an_undeclared_parameter_is_named_in_a_warning(model: Path, capfd: pytest.CaptureFixture) -> None:
+    """rclpy ignores a -p override the node does not declare; the node says so, with the close name."""
+    with in_process_node(model=str(model), scan_topc="/scan", goal_tolerance=0.3, zzz_unrelated=1) as node:
+        assert node.p["scan_topic"] == "scan"  # the typo did not reach the real parameter
+        assert node.p["goal_tolerance"] == 0.3  # a declared one still works, without a warning
+    err = capfd.readouterr().err
+    ignored = "is not declared by policy_node and is ignored"
+    assert f"parameter 'scan_topc' {ignored} (did you mean 'scan_topic'?" in err
+    assert f"parameter 'zzz_unrelated' {ignored} (--help" in err
+    assert "'goal_tolerance' is not declared" not in err

@@ -422,13 +422,17 @@ def test_config_yaml_lists_every_parameter_with_its_default(node: str) -> None:
     assert values == {s.name: s.default for s in specs}
 
 
-def test_params_file_is_loaded(tmp_path: Path) -> None:
-    text = (REPO / "config" / "sim_node.yaml").read_text().replace('map: "map1"', 'map: "map4"')
+def test_params_file_is_loaded_and_a_key_the_node_does_not_declare_is_warned_about(tmp_path: Path) -> None:
+    text = (REPO / "config" / "sim_node.yaml").read_text()
+    indent = text.split('map: "map1"')[0].rsplit("\n", 1)[1]
+    text = text.replace('map: "map1"', f'map: "map4"\n{indent}rate_hzz: 5.0')
     (tmp_path / "p.yaml").write_text(text)
     proc = NodeProcess(
         "sim_node", {}, DOMAIN_ID, tmp_path / "p.log", ["--params-file", str(tmp_path / "p.yaml")]
     )
     assert proc.wait_log("map4: realtime at 10 Hz", 60.0), proc.log()
+    ignored = "parameter 'rate_hzz' is not declared by sim_node and is ignored (did you mean 'rate_hz'?"
+    assert ignored in proc.log()
     assert proc.stop() == 0
 
 

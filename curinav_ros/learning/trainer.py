@@ -290,8 +290,8 @@ class Trainer:
         done = int(self.counters["env_steps"])
         start = int(self.counters["starts"])
         return [
-            f"curinav train: {cfg.variant} on {maps}; {run.workers} workers x {run.robots_per_worker} robots, "
-            f"seed {run.seed}",
+            f"curinav train: {cfg.variant} on {maps}; "
+            f"{run.workers} workers x {run.robots_per_worker} robots, seed {run.seed}",
             f"  budget {run.total_env_steps:,} env steps"
             + (f" ({done:,} done in {start - 1} earlier starts)" if done else "")
             + (f", at most {run.max_wall_s:.0f} s" if run.max_wall_s > 0 else ""),

@@ -8,6 +8,7 @@ they are read at start), prints ``--help`` and feeds the README table.
 from __future__ import annotations
 
 import argparse
+import difflib
 import math
 import sys
 import time
@@ -99,7 +100,26 @@ def declare_parameters(node: Any, specs: Sequence[ParamSpec]) -> dict[str, Param
         except (InvalidParameterTypeException, InvalidParameterValueException, ParameterException) as exc:
             raise StartupError(f"parameter '{spec.name}': {exc}") from None
         values[spec.name] = spec.check(param.value)
+    for line in undeclared_overrides(node, specs):
+        node.get_logger().warning(line)
     return values
+
+
+def undeclared_overrides(node: Any, specs: Sequence[ParamSpec]) -> list[str]:
+    """One line for each parameter given to ``node`` (``-p``, a params file) that
+    it does not declare: rclpy ignores those without a word, so a mistyped
+    ``-p scan_topc:=/scan`` would silently leave the default in place."""
+    given = getattr(node, "_parameter_overrides", {})  # rclpy keeps no public view of them
+    names = [s.name for s in specs]
+    lines = []
+    for name in sorted(n for n in given if not node.has_parameter(n)):
+        close = difflib.get_close_matches(name, names, n=1)
+        hint = f"did you mean '{close[0]}'? " if close else ""
+        lines.append(
+            f"parameter '{name}' is not declared by {node.get_name()} and is ignored "
+            f"({hint}--help lists them)"
+        )
+    return lines
 
 
 def help_epilog(specs: Sequence[ParamSpec], topics: Sequence[tuple[str, str, str, str]]) -> str:
