@@ -11,6 +11,7 @@ import pytest
 import torch
 
 from curinav_ros.cli.main import main
+from curinav_ros.core.config import SENSOR_PRESETS
 from curinav_ros.core.sim import NavSim
 from curinav_ros.learning.checkpoint import save_random_policy
 from curinav_ros.learning.evaluation import fixed_test_set
@@ -114,10 +115,16 @@ def _bad_lstm(ck, path):  # says feed-forward, carries LSTM weights
     _edited(ck, path, lambda d: d["network"].update(use_lstm=False))
 
 
+def _bad_run_dir(ck, path):  # a run directory instead of its best.pt
+    path.mkdir()
+    (path / "best.pt").write_bytes(Path(ck).read_bytes())
+
+
 @pytest.mark.parametrize(
     "make, reason",
     [
         (_bad_missing, "no such checkpoint file"),
+        (_bad_run_dir, "a directory, not a checkpoint file; the run's checkpoints: "),
         (_bad_truncated, "truncated or corrupt"),
         (_bad_foreign, "not a curinav checkpoint"),
         (_bad_text, "truncated or corrupt"),
@@ -137,6 +144,15 @@ def test_bad_checkpoint_one_line_error(checkpoint, tmp_path, capsys, make, reaso
     assert lines[0].startswith("curinav evaluate: error:")
     assert str(path) in lines[0] and reason in lines[0]
     assert not list(tmp_path.glob("*_eval.*"))
+
+
+def test_help_names_every_sensor_preset_and_prints_percent_signs(capsys):
+    with pytest.raises(SystemExit):
+        main(["evaluate", "--help"])
+    text = " ".join(capsys.readouterr().out.split())  # argparse wraps lines
+    assert "%%" not in text and "(success %, SPL %" in text
+    for preset in SENSOR_PRESETS:
+        assert preset in text, preset
 
 
 def test_bad_episode_count(checkpoint, capsys):

@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 from curinav_ros.cli.episodes_cmd import BUNDLED_MAPS
+from curinav_ros.core.config import SENSOR_PRESETS
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -16,8 +17,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         "evaluate",
         help="evaluate a checkpoint on the fixed test episodes of maps",
         description="Greedy policy, the fixed seeded episode set of each map (maps/episodes/<map>.json), "
-        "the checkpoint's evaluation step cap (400). Prints a Markdown table (success %%, SPL %%, steps "
-        "mean ± std over all and over successful episodes, collision %%, timeout %%) and writes it "
+        "the checkpoint's evaluation step cap (400). Prints a Markdown table (success %, SPL %, steps "
+        "mean ± std over all and over successful episodes, collision %, timeout %) and writes it "
         "as <ckpt stem>_eval.md/.csv/.json. Progress goes to stderr.",
     )
     p.add_argument("--model", required=True, type=Path, help="checkpoint (.pt) written by `curinav train`")
@@ -46,9 +47,11 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--sensor",
         default=None,
-        metavar="PRESET",
+        choices=sorted(SENSOR_PRESETS),
         help="simulate a real scanner and feed its LaserScan through the scan adapter as policy_node "
-        "does; lds01 = TurtleBot3 LDS-01 (3.5 m, 1 deg over 360 deg, its noise)",
+        "does; lds01 = TurtleBot3 LDS-01 (3.5 m, 1 deg over 360 deg, its noise), 'no return' as +inf "
+        "(REP 117); lds01_zero = the same as its stock driver publishes it, 'no return' as 0.0, adapted "
+        "with below_min_is_obstacle false",
     )
     p.add_argument(
         "--out", type=Path, default=None, help="directory for the tables (default: next to the checkpoint)"

@@ -23,6 +23,9 @@ from curinav_ros.learning.networks import ICM, ActorCritic, IcmSpec, NetworkSpec
 
 FORMAT = "curinav-checkpoint"
 VERSION = 1
+# The files of a run directory that hold a checkpoint: the latest and the best validated.
+CHECKPOINT = "checkpoint.pt"
+BEST = "best.pt"
 
 
 class CheckpointError(ValueError):
@@ -59,6 +62,10 @@ def save_checkpoint(
 def load_checkpoint(path: str | Path) -> dict[str, Any]:
     """Read and validate a checkpoint; returns its dict (see ``save_checkpoint``)."""
     path = Path(path)
+    if path.is_dir():
+        inside = [path / name for name in (BEST, CHECKPOINT) if (path / name).is_file()]
+        hint = f"; the run's checkpoints: {', '.join(map(str, inside))}" if inside else ""
+        raise CheckpointError(f"{path}: a directory, not a checkpoint file{hint}")
     if not path.is_file():
         raise CheckpointError(f"{path}: no such checkpoint file")
     try:

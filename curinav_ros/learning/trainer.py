@@ -26,6 +26,8 @@ import yaml
 
 from curinav_ros.core.task import Episode
 from curinav_ros.learning.checkpoint import (
+    BEST,
+    CHECKPOINT,
     atomic_write_bytes,
     build_models,
     load_checkpoint,
@@ -76,8 +78,6 @@ LOSS_SCALARS = {
     "loss/icm_forward": "icm_forward_loss_sum",
 }
 TENSORBOARD_DIR = "tb"
-CHECKPOINT = "checkpoint.pt"
-BEST = "best.pt"
 RUN_LOG = "run.log"
 PROGRESS = "progress.csv"
 CONFIG = "config.yaml"
