@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from curinav_ros.core.config import SimConfig, TaskConfig
+from curinav_ros.core.config import RewardConfig, SimConfig, TaskConfig
 from curinav_ros.core.maps import load_map
 from curinav_ros.core.task import EpisodeSampler, path_length, spl
 
@@ -155,6 +155,17 @@ def in_process_outcomes(
     return out
 
 
+def return_legend(reward: RewardConfig | None = None) -> str:
+    """What the printed return is: the reward summed over the episode, which a
+    successful episode with many turns in place ends below zero."""
+    r = reward or RewardConfig()
+    return (
+        f"return = the reward summed over the episode: {r.r_reach:+g} at the goal, {r.r_collision:+g} "
+        f"on a collision, {r.lambda_g:g} x progress (m) per step, {r.lambda_p * r.r_position:+g} per turn "
+        "in place and a small heading term; many turns give a successful episode a negative return"
+    )
+
+
 def print_episode(record: dict[str, Any]) -> None:
     print(
         f"episode {record['episode']:>3}: {record['outcome']:<9} {record['steps']:>4} steps, "
@@ -249,6 +260,7 @@ def run_demo(args: argparse.Namespace) -> int:
         f"over localhost DDS, domain {args.domain_id}; logs in {logs}",
         flush=True,
     )
+    print(return_legend(), flush=True)
     recorder = Recorder(args.domain_id, args.episodes, on_episode=print_episode)
     sim = NodeProcess("sim_node", sim_params, args.domain_id, logs / "sim_node.log")
     policy = None
@@ -332,6 +344,7 @@ def main(argv: list[str] | None = None) -> int:
         print("curinav demo: error: --episodes must be >= 1", file=sys.stderr)
         return 2
     if args.monitor_only:
+        print(return_legend(), flush=True)
         recorder = Recorder(args.domain_id, args.episodes, on_episode=print_episode)
         try:
             rec = recorder.run(args.timeout)

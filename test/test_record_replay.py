@@ -282,6 +282,22 @@ def test_replay_command_line(tmp_path: Path, model: Path, capsys: pytest.Capture
     assert "cannot read bag" in capsys.readouterr().err
 
 
+def test_replay_prints_the_summary_without_policy_nodes_info_lines_unless_verbose(
+    tmp_path: Path, model: Path, capfd: pytest.CaptureFixture[str]
+) -> None:
+    bag = tmp_path / "robot"
+    write_robot_bag(bag, "mcap", model)
+    args = ["replay", str(bag), "--model", str(model), "--scan-topic", "/base_scan", "--odom-topic",
+            "wheel/odom", "--goal", "2", "1"]  # fmt: skip
+    assert main(args) == 0
+    quiet = capfd.readouterr()
+    assert "agreement with the recorded commands" in quiet.out
+    assert "[INFO]" not in quiet.out + quiet.err, quiet
+    assert main([*args, "--verbose"]) == 0
+    verbose = capfd.readouterr()
+    assert "[INFO]" in verbose.out + verbose.err and "new goal (2.00, 1.00)" in verbose.out + verbose.err
+
+
 # -- the RViz config ------------------------------------------------------------------
 def test_rviz_config_shows_what_the_nodes_publish_and_has_the_goal_tool() -> None:
     """rviz/curinav.rviz: map, scan, markers and goal displays on the nodes' topics with QoS that

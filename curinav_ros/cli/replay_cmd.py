@@ -31,13 +31,22 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--scan-timeout", type=float, default=0.5, help="policy_node's scan_timeout (default 0.5)")
     p.add_argument("-o", "--out", type=Path, default=None, help="PNG of the path and the disagreements")
     p.add_argument("--csv", type=Path, default=None, help="CSV: one row per replayed command")
+    p.add_argument(
+        "--verbose", action="store_true", help="also print policy_node's INFO lines (goals, arrivals)"
+    )
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    import rclpy.logging
+
     from curinav_ros.ros.bag import BagError
+    from curinav_ros.ros.policy_node import NAME
     from curinav_ros.ros.replay import plot_replay, replay_bag, write_csv
 
+    level = rclpy.logging.get_logger_effective_level(NAME)
+    if not args.verbose:  # the summary is the output; the node's warnings still show
+        rclpy.logging.set_logger_level(NAME, rclpy.logging.LoggingSeverity.WARN)
     try:
         result = replay_bag(
             args.bag,
@@ -52,6 +61,8 @@ def run(args: argparse.Namespace) -> int:
     except BagError as exc:
         print(f"curinav replay: error: {exc}", file=sys.stderr)
         return 2
+    finally:
+        rclpy.logging.set_logger_level(NAME, level)
     print(result.summary())
     if args.out is not None:
         print(f"plot: {plot_replay(result, args.out)}")
