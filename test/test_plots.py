@@ -49,21 +49,31 @@ def test_plot_groups_runs_by_variant(tmp_path, capsys, monkeypatch):
     assert out.read_bytes().startswith(PNG_MAGIC)
     assert str(out) in capsys.readouterr().out
     (fig,) = figures
-    reward_ax = fig.axes[0]
+    # the default panels: validation success first, then the paper's two curves
+    shown = [ax for ax in fig.axes if ax.get_visible()]
+    assert [ax.get_ylabel() for ax in shown] == [plots.COLUMN_LABELS[c] for c in plots.PLOT_COLUMNS]
+    assert plots.PLOT_COLUMNS[0] == "success_ratio"
+    reward_ax = shown[1]
     # one line per variant (in first-seen order), interleaved runs grouped by config.yaml's variant
     labels = [line.get_label() for line in reward_ax.get_lines()]
-    assert labels == ["icm_entropy (n=3; mean ± t·SEM)", "a3c_minus (n=1; single run)"]
+    assert labels == ["icm_entropy (n=3; mean ± t·SEM)", "a3c_minus (n=1; 3 evaluations)"]
     icm, single = reward_ax.get_lines()
     x, y = icm.get_data()
     assert x[0] == 500 and x[-1] == 2500  # the overlap of the three icm_entropy runs
     np.testing.assert_allclose(y, x / 1000)  # mean of offsets 0, +1, -1
+    assert icm.get_marker() in ("None", None, "")
+    # the single run: its own three evaluations, each a marker, not a 200-point line
     x, y = single.get_data()
-    np.testing.assert_allclose(x, np.linspace(0, 4000, len(x)))
-    np.testing.assert_allclose(y, x / 1000 + 0.5)  # the run itself
+    np.testing.assert_allclose(x, [0, 2000, 4000])
+    np.testing.assert_allclose(y, x / 1000 + 0.5)
+    assert single.get_marker() == "o"
     # a band only for the group of three; none for the single run
     bands = reward_ax.collections
     assert len(bands) == 1
     assert tuple(bands[0].get_facecolor()[0][:3]) == pytest.approx(matplotlib.colors.to_rgb(icm.get_color()))
+    title = fig._suptitle.get_text()
+    assert "95% CI of the mean" in title and "markers: the evaluations of a single run" in title
+    assert "min–max" not in title  # no variant of two runs here
 
 
 def test_plot_columns_one_panel_each(tmp_path, monkeypatch):
@@ -86,9 +96,12 @@ def test_plot_columns_one_panel_each(tmp_path, monkeypatch):
     shown = [ax for ax in fig.axes if ax.get_visible()]
     assert [ax.get_ylabel() for ax in shown] == [plots.COLUMN_LABELS[c] for c in columns]
     x, y = shown[1].get_lines()[0].get_data()
-    np.testing.assert_allclose(y, np.interp(x, [0, 1000, 2000], [0.5, 0.9, 0.7]))
+    np.testing.assert_allclose(x, [0, 1000, 2000])
+    np.testing.assert_allclose(y, [0.5, 0.9, 0.7])
     x, y = shown[2].get_lines()[0].get_data()
     np.testing.assert_allclose(y, 400 - x / 100)
+    title = fig._suptitle.get_text()  # one run: no shaded band to explain
+    assert "shaded" not in title and "markers: the evaluations of a single run" in title
 
 
 def test_plot_unknown_column_is_a_clear_error(tmp_path, capsys):

@@ -10,11 +10,12 @@ from pathlib import Path
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
         "plot",
-        help="training curves of runs (average reward and steps vs env steps)",
+        help="training curves of runs (validation success, average reward and steps vs env steps)",
         description="Read each run's progress.csv and config.yaml, group the runs by variant and plot "
-        "average reward and average steps of the periodic evaluations against env steps: the mean "
-        "over the runs of a variant on a common env-steps grid, with a band of the 95 % Student-t interval "
-        "of the mean (>= 3 runs) or min–max (2 runs).",
+        "validation success, average reward and average steps of the periodic evaluations against env "
+        "steps: the mean over the runs of a variant on a common env-steps grid, with a band of the 95 % "
+        "Student-t interval of the mean (>= 3 runs) or min–max (2 runs); a variant of one run through "
+        "its own evaluations, each a marker.",
     )
     p.add_argument("runs", nargs="+", type=Path, help="run directories written by `curinav train`")
     p.add_argument("-o", "--output", required=True, type=Path, help="image file (.png, .pdf, ...)")
@@ -24,8 +25,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         nargs="+",
         default=None,
         metavar="COLUMN",
-        help="progress.csv columns to plot, one panel each (default: avg_reward avg_steps, the "
-        "paper's Fig. 4; e.g. success_ratio turn_ratio intrinsic_clip_ratio mean_intrinsic_reward)",
+        help="progress.csv columns to plot, one panel each (default: success_ratio avg_reward avg_steps; "
+        "avg_reward avg_steps is the paper's Fig. 4; e.g. turn_ratio intrinsic_clip_ratio "
+        "mean_intrinsic_reward policy_entropy)",
     )
     p.set_defaults(func=run_plot)
 
@@ -47,9 +49,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run_plot(args: argparse.Namespace) -> int:
-    from curinav_ros.learning.plots import FIG4_COLUMNS, plot_curves
+    from curinav_ros.learning.plots import PLOT_COLUMNS, plot_curves
 
-    columns = tuple(args.columns) if args.columns else FIG4_COLUMNS
+    columns = tuple(args.columns) if args.columns else PLOT_COLUMNS
     print(f"wrote {plot_curves(args.runs, args.output, dpi=args.dpi, columns=columns)}")
     return 0
 

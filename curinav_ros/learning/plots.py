@@ -22,6 +22,8 @@ OUTCOME_COLOURS = {"success": "tab:green", "collision": "tab:red", "timeout": "t
 
 
 FIG4_COLUMNS = ("avg_reward", "avg_steps")  # the paper's Fig. 4
+# `curinav plot`'s default: did it learn to reach the goal, then the paper's two curves
+PLOT_COLUMNS = ("success_ratio", *FIG4_COLUMNS)
 # axis labels of the progress.csv columns most often plotted; others are labelled by name
 COLUMN_LABELS = {
     "avg_reward": "average reward",
@@ -145,7 +147,9 @@ def plot_curves(
 ) -> Path:
     """``columns`` of the periodic evaluations (default: average reward and average
     steps, the paper's Fig. 4) against env steps, one panel per column and one line
-    and band per variant (runs grouped by config.yaml's variant)."""
+    and band per variant (runs grouped by config.yaml's variant). A variant of one
+    run is drawn through its own evaluations, each a marker: two evaluations are
+    two points, not a trend."""
     if not run_dirs:
         raise ValueError("no run directories given")
     if not columns:
@@ -161,20 +165,30 @@ def plot_curves(
     for k, (variant, runs) in enumerate(groups.items()):
         c = colours(k % 10)
         for ax, key in zip(axes, columns, strict=False):
+            if len(runs) == 1:
+                (run,) = runs
+                label = f"{variant} (n=1; {len(run.env_steps)} evaluations)"
+                ax.plot(run.env_steps, run.columns[key], color=c, lw=1.2, marker="o", ms=3.5, label=label)
+                continue
             grid, mean, low, high, band = aggregate(runs, key)
-            label = f"{variant} (n={len(runs)}; {band})"
-            ax.plot(grid, mean, color=c, lw=1.6, label=label)
-            if len(runs) > 1:
-                ax.fill_between(grid, low, high, color=c, alpha=0.2, lw=0)
+            ax.plot(grid, mean, color=c, lw=1.6, label=f"{variant} (n={len(runs)}; {band})")
+            ax.fill_between(grid, low, high, color=c, alpha=0.2, lw=0)
     for ax, key in zip(axes, columns, strict=False):
         ax.set_xlabel("environment steps")
         ax.set_ylabel(COLUMN_LABELS.get(key, key))
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8, loc="best")
     what = "Periodic greedy evaluations during training" if columns == FIG4_COLUMNS else "progress.csv"
-    fig.suptitle(
-        f"{what}; shaded: 95% CI of the mean (Student t, ≥3 runs) or min–max (2 runs)", fontsize=9
-    )
+    sizes = {len(runs) for runs in groups.values()}
+    shaded = []
+    if any(n >= 3 for n in sizes):
+        shaded.append("95% CI of the mean (Student t, ≥3 runs)")
+    if 2 in sizes:
+        shaded.append("min–max (2 runs)")
+    notes = ["shaded: " + " or ".join(shaded)] if shaded else []
+    if 1 in sizes:
+        notes.append("markers: the evaluations of a single run")
+    fig.suptitle("; ".join([what, *notes]), fontsize=9)
     fig.tight_layout()
     path = _save(fig, output, dpi)
     plt.close(fig)
