@@ -11,8 +11,12 @@ sim_node:
     mode: "realtime"
     # steps per second; each step integrates the Twist over 1/rate_hz ([0.1, 1000])
     rate_hz: 10.0
-    # step cap of an episode (outcome 'timeout') ([1, 1e+07])
+    # decision cap of an episode (outcome 'timeout'); lockstep: commands; realtime: decisions at
+    # decision_rate_hz, i.e. max_steps / decision_rate_hz s ([1, 1e+07])
     max_steps: 400
+    # realtime: decisions per second of the commanding policy (policy_node's rate_hz), the unit of
+    # max_steps whatever rate_hz is ([0.1, 1000])
+    decision_rate_hz: 10.0
     # start a new episode when one ends (else wait for the reset service)
     auto_reset: true
     # seed of the start/goal sampler (episode k is the same on every run) ([0, 2.14748e+09])

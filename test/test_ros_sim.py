@@ -153,6 +153,23 @@ def test_realtime_stale_command_counts_as_zero(tmp_path: Path, listener: Listene
         assert proc.stop() == 0, proc.log()
 
 
+def test_realtime_episode_budget_counts_decisions_not_simulator_steps(
+    tmp_path: Path, listener: Listener
+) -> None:
+    """At rate_hz 40 for a policy deciding at 10 Hz, max_steps 3 is 3 decisions: 12 simulator steps
+    (0.3 s), whatever rate the simulator runs at."""
+    params = {"rate_hz": 40.0, "decision_rate_hz": 10.0, "max_steps": 3, "seed": 2}
+    proc = NodeProcess("sim_node", params, DOMAIN_ID, tmp_path / "db.log", ["-r", "__ns:=/db"])
+    try:
+        episodes = listener.record(String, "/db/episode", qos.EPISODE)
+        assert listener.spin_until(lambda: episodes, 30.0), proc.log()
+        record = json.loads(episodes[0].data)
+        assert record["outcome"] == "timeout" and record["steps"] == 12, record
+        assert "episodes of at most 3 decisions at 10 Hz (0.3 s)" in proc.log()
+    finally:
+        assert proc.stop() == 0, proc.log()
+
+
 # -- lockstep ---------------------------------------------------------------------
 
 

@@ -130,3 +130,19 @@ def test_compiled_observation_matches_numpy_statement():
     np.testing.assert_allclose(
         out, make_observation_numpy(ranges, pose, np.tile([1.0, 2.0], (4, 1)), 7.0), atol=1e-7
     )
+
+
+def test_the_episode_cap_counts_decisions_of_steps_per_decision_steps() -> None:
+    """max_steps counts decisions; with 2.5 simulator steps per decision, 4 decisions are 10 steps."""
+    for per_decision, steps in ((1.0, 4), (2.5, 10), (0.5, 2)):
+        sim = NavSim("map1", 1, max_steps=4, steps_per_decision=per_decision)
+        sim.reset(seed=0)
+        n = 0
+        while True:
+            n += 1
+            result = sim.step([1])  # turning in place: never a collision, never the goal
+            if result.truncated[0] or result.terminated[0]:
+                break
+        assert (n, bool(result.truncated[0])) == (steps, True), per_decision
+    with pytest.raises(ValueError, match="steps_per_decision"):
+        NavSim("map1", 1, steps_per_decision=0.0)

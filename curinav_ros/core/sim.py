@@ -74,7 +74,12 @@ class NavSim:
         num_robots: int = 1,
         config: SimConfig | None = None,
         max_steps: int | None = None,
+        steps_per_decision: float = 1.0,
     ) -> None:
+        """``max_steps`` and the long-goal cap count decisions of the policy;
+        ``steps_per_decision`` is how many steps of this simulator one decision
+        lasts (1: the paper's protocol, a step per action; sim_node in realtime
+        mode steps at its own rate, a policy decides at its own)."""
         if isinstance(num_robots, bool) or not isinstance(num_robots, (int, np.integer)) or num_robots < 1:
             raise ValueError(f"num_robots must be an integer >= 1, got {num_robots!r}")
         self.config = config or SimConfig()
@@ -85,13 +90,16 @@ class NavSim:
         self.max_steps = self.config.task.max_steps_train if max_steps is None else int(max_steps)
         if self.max_steps < 1:
             raise ValueError(f"max_steps must be >= 1, got {max_steps!r}")
+        if not (math.isfinite(steps_per_decision) and steps_per_decision > 0):
+            raise ValueError(f"steps_per_decision must be > 0, got {steps_per_decision!r}")
+        self.steps_per_decision = float(steps_per_decision)
         b = self.num_robots
         self.pose = np.zeros((b, 3))  # x, y, heading
         self.goal = np.zeros((b, 2))
         self.steps = np.zeros(b, dtype=np.int64)
         # Step cap of each robot's episode: max_steps, or more for a long goal
         # (task.step_cap_per_geodesic).
-        self.cap = np.full(b, self.max_steps, dtype=np.int64)
+        self.cap = np.full(b, self._in_steps(self.max_steps), dtype=np.int64)
         # Geodesic start-goal distance (m) of each robot's episode where known, else nan.
         self.geodesic = np.full(b, np.nan)
         self.done = np.ones(b, dtype=bool)  # no episode until reset()
@@ -161,8 +169,14 @@ class NavSim:
             self._start(i, self.sampler.sample(self._rngs[i]))
         return self._observe(np.arange(self.num_robots))
 
+    def _in_steps(self, decisions: int) -> int:
+        """A number of decisions in steps of this simulator."""
+        if self.steps_per_decision == 1.0:
+            return decisions
+        return max(1, int(math.ceil(decisions * self.steps_per_decision - 1e-9)))
+
     def episode_cap(self, ep: Episode) -> int:
-        """The step cap of an episode: ``max_steps``, raised to ceil(k x geodesic /
+        """The decision cap of an episode: ``max_steps``, raised to ceil(k x geodesic /
         forward_step) with k = ``task.step_cap_per_geodesic`` (0: never raised)."""
         k = self.config.task.step_cap_per_geodesic
         if k <= 0.0:
@@ -184,7 +198,7 @@ class NavSim:
         self.steps[i] = 0
         if self.randomized is not None:
             self.randomized.start(i)
-        self.cap[i] = self.episode_cap(ep)
+        self.cap[i] = self._in_steps(self.episode_cap(ep))
         if self.config.task.step_cap_per_geodesic > 0.0:
             self.geodesic[i] = self.episode_geodesic(ep)
         else:

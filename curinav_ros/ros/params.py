@@ -17,6 +17,9 @@ from dataclasses import dataclass
 from typing import Any
 
 ParamValue = bool | int | float | str
+# policy_node's default decision rate (Hz), which sim_node's episode budget assumes
+# unless told the policy's rate.
+DECISION_RATE_HZ = 10.0
 
 
 class StartupError(Exception):

@@ -41,7 +41,13 @@ from curinav_ros.core.scan_adapter import ScanAdapter, ScanAdapterConfig, ScanEr
 from curinav_ros.core.world import FORWARD, TURN_LEFT, TURN_RIGHT
 from curinav_ros.ros import messages as m
 from curinav_ros.ros import qos
-from curinav_ros.ros.params import ParamSpec, StartupError, declare_parameters, run_node
+from curinav_ros.ros.params import (
+    DECISION_RATE_HZ,
+    ParamSpec,
+    StartupError,
+    declare_parameters,
+    run_node,
+)
 from curinav_ros.ros.transforms import TransformSource, make_transform_source
 
 NAME = "policy_node"
@@ -56,7 +62,13 @@ PARAMS = [
     ParamSpec("goal_topic", "goal_pose", "goal input, PoseStamped in odom_frame or a frame TF links to it"),
     ParamSpec("cmd_topic", "cmd_vel", "velocity command output"),
     ParamSpec("stamped", False, "publish geometry_msgs/TwistStamped instead of Twist"),
-    ParamSpec("rate_hz", 10.0, "commands per second; sets the velocities (one step per period)", 0.1, 1000.0),
+    ParamSpec(
+        "rate_hz",
+        DECISION_RATE_HZ,
+        "commands per second; sets the velocities (one step per period)",
+        0.1,
+        1000.0,
+    ),
     ParamSpec(
         "trigger",
         "timer",

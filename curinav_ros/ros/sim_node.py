@@ -52,7 +52,13 @@ from curinav_ros.core.sim import NavSim
 from curinav_ros.ros import messages as m
 from curinav_ros.ros import qos
 from curinav_ros.ros.bag import BagError, BagRecorder
-from curinav_ros.ros.params import ParamSpec, StartupError, declare_parameters, run_node
+from curinav_ros.ros.params import (
+    DECISION_RATE_HZ,
+    ParamSpec,
+    StartupError,
+    declare_parameters,
+    run_node,
+)
 
 NAME = "sim_node"
 MODES = ("realtime", "lockstep")
@@ -70,7 +76,20 @@ PARAMS = [
         "rate_hz", 10.0, "steps per second; each step integrates the Twist over 1/rate_hz", 0.1, 1000.0
     ),
     ParamSpec(
-        "max_steps", TaskConfig().max_steps_eval, "step cap of an episode (outcome 'timeout')", 1, 10_000_000
+        "max_steps",
+        TaskConfig().max_steps_eval,
+        "decision cap of an episode (outcome 'timeout'); lockstep: commands; realtime: decisions at "
+        "decision_rate_hz, i.e. max_steps / decision_rate_hz s",
+        1,
+        10_000_000,
+    ),
+    ParamSpec(
+        "decision_rate_hz",
+        DECISION_RATE_HZ,
+        "realtime: decisions per second of the commanding policy (policy_node's rate_hz), the unit of "
+        "max_steps whatever rate_hz is",
+        0.1,
+        1000.0,
     ),
     ParamSpec("auto_reset", True, "start a new episode when one ends (else wait for the reset service)"),
     ParamSpec("seed", 0, "seed of the start/goal sampler (episode k is the same on every run)", 0, 2**31 - 1),
@@ -121,7 +140,9 @@ class SimNode(Node):
         self.p = p
         try:
             config = SimConfig.from_yaml(p["config"]) if p["config"] else SimConfig()
-            self.sim = NavSim(p["map"], 1, config, max_steps=p["max_steps"])
+            # The episode budget counts decisions (the paper's steps), not this node's steps.
+            per_decision = 1.0 if p["mode"] == "lockstep" else p["rate_hz"] / p["decision_rate_hz"]
+            self.sim = NavSim(p["map"], 1, config, max_steps=p["max_steps"], steps_per_decision=per_decision)
         except (MapError, ConfigError) as exc:
             raise StartupError(str(exc)) from None
         self.laser = self.sim.config.laser
@@ -176,9 +197,15 @@ class SimNode(Node):
         else:
             self.create_timer(self.period, self._on_tick)
         g = self.sim.goal[0]
+        budget = (
+            f"{p['max_steps']} commands"
+            if self.lockstep
+            else f"{p['max_steps']} decisions at {p['decision_rate_hz']:g} Hz "
+            f"({p['max_steps'] / p['decision_rate_hz']:g} s)"
+        )
         self.get_logger().info(
             f"{self.sim.map.name}: {p['mode']} at {p['rate_hz']:g} Hz, {self.laser.num_beams} beams, "
-            f"first goal ({g[0]:.2f}, {g[1]:.2f})"
+            f"first goal ({g[0]:.2f}, {g[1]:.2f}); episodes of at most {budget} (more for long goals)"
         )
 
     # -- time -----------------------------------------------------------------
