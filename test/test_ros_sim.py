@@ -156,6 +156,23 @@ def test_realtime_stale_command_counts_as_zero(tmp_path: Path, listener: Listene
         assert proc.stop() == 0, proc.log()
 
 
+def test_realtime_episode_budget_counts_decisions_not_simulator_steps(
+    tmp_path: Path, listener: Listener
+) -> None:
+    """At rate_hz 40 for a policy deciding at 10 Hz, max_steps 3 is 3 decisions: 12 simulator steps
+    (0.3 s), whatever rate the simulator runs at."""
+    params = {"rate_hz": 40.0, "decision_rate_hz": 10.0, "max_steps": 3, "seed": 2}
+    proc = NodeProcess("sim_node", params, DOMAIN_ID, tmp_path / "db.log", ["-r", "__ns:=/db"])
+    try:
+        episodes = listener.record(String, "/db/episode", qos.EPISODE)
+        assert listener.spin_until(lambda: episodes, 30.0), proc.log()
+        record = json.loads(episodes[0].data)
+        assert record["outcome"] == "timeout" and record["steps"] == 12, record
+        assert "episodes of at most 3 decisions at 10 Hz (0.3 s)" in proc.log()
+    finally:
+        assert proc.stop() == 0, proc.log()
+
+
 # -- lockstep ---------------------------------------------------------------------
 
 
@@ -450,13 +467,17 @@ def test_config_yaml_lists_every_parameter_with_its_default(node: str) -> None:
     assert values == {s.name: s.default for s in specs}
 
 
-def test_params_file_is_loaded(tmp_path: Path) -> None:
-    text = (REPO / "config" / "sim_node.yaml").read_text().replace('map: "map1"', 'map: "map4"')
+def test_params_file_is_loaded_and_a_key_the_node_does_not_declare_is_warned_about(tmp_path: Path) -> None:
+    text = (REPO / "config" / "sim_node.yaml").read_text()
+    indent = text.split('map: "map1"')[0].rsplit("\n", 1)[1]
+    text = text.replace('map: "map1"', f'map: "map4"\n{indent}rate_hzz: 5.0')
     (tmp_path / "p.yaml").write_text(text)
     proc = NodeProcess(
         "sim_node", {}, DOMAIN_ID, tmp_path / "p.log", ["--params-file", str(tmp_path / "p.yaml")]
     )
     assert proc.wait_log("map4: realtime at 10 Hz", 60.0), proc.log()
+    ignored = "parameter 'rate_hzz' is not declared by sim_node and is ignored (did you mean 'rate_hz'?"
+    assert ignored in proc.log()
     assert proc.stop() == 0
 
 
