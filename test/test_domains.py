@@ -108,3 +108,12 @@ def test_two_suites_started_together_get_different_domains(tmp_path) -> None:
         seen += [int(x) for x in line.split()[1:]]
     assert len(seen) == len(set(seen)) == 4, seen
     assert ros_domain(0) not in seen and ros_domain(1) not in seen
+
+
+def test_replay_help_says_it_joins_no_graph_unless_given_a_domain(capsys: pytest.CaptureFixture[str]) -> None:
+    from curinav_ros.cli.main import main
+
+    with pytest.raises(SystemExit):
+        main(["replay", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "--domain N" in text and "never on domain 0 or $ROS_DOMAIN_ID" in text, text
