@@ -1,6 +1,14 @@
-# make test: set up .venv (idempotent), install the package editable with its
-# test extras, run the whole suite on localhost-only DDS.
+# make venv: set up .venv (idempotent), install the package editable with its
+# test extras. make test: the same, then the whole suite on localhost-only DDS.
 PYTHON ?= python3
+# torch==2.13.0 from the default package index is the CUDA build (several GB);
+# the CPU build comes from PyTorch's CPU wheel index, searched beside the default
+# index. TORCH_INDEX= (empty) uses the default index alone. Where pip already has
+# sources of its own (index-url, extra-index-url or find-links in `pip config
+# list`: a pip.conf or PIP_* variables, e.g. an offline mirror) the default is
+# empty too; set TORCH_INDEX=URL to add the index there anyway.
+PIP_SOURCES = $(shell $(PYTHON) -m pip config list 2>/dev/null | grep -E '\.(index-url|extra-index-url|find-links)=')
+TORCH_INDEX ?= $(if $(PIP_SOURCES),,https://download.pytorch.org/whl/cpu)
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
@@ -9,20 +17,25 @@ export ROS_DOMAIN_ID ?= 71
 export AMENT_PREFIX_PATH := $(abspath $(VENV))
 PYTEST_ARGS ?=
 
-.PHONY: test venv lint bench clean demo
+.PHONY: test venv lint bench clean demo docs
+
+# the generated tables of README.md and docs/*.md (test/test_docs.py checks them)
+docs: $(STAMP)
+	$(PY) tools/docs_tables.py
 
 venv: $(STAMP)
 
 $(STAMP): setup.py setup.cfg package.xml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[test]'
+	$(PY) -m pip install --quiet $(if $(strip $(TORCH_INDEX)),--extra-index-url $(TORCH_INDEX)) -e '.[test]'
 	touch $(STAMP)
 
 test: $(STAMP)
 	$(PY) -m pytest -q $(PYTEST_ARGS) test
 
-# sim_node + policy_node over localhost DDS, bundled Map1 policy, 20 episodes, PNG of the paths.
+# sim_node + policy_node over localhost DDS (lockstep), the bundled generalist policy,
+# 20 episodes on map1: each outcome, a summary, a PNG of the paths and demo.mcap.
 demo: $(STAMP)
 	$(PY) -m curinav_ros.demo --episodes 20 --map map1 --out demo_trajectories.png
 
