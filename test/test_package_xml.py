@@ -1,6 +1,6 @@
 """package.xml's rosdep keys: the tags equal the record of keys checked against rosdistro (the
 comment above them), none of the keys that do not resolve, every setup.py requirement either
-behind a key or in the README's pip line. With CURINAV_ROSDISTRO set to a checkout of
+behind a key or in the pip line of docs/installation.md. With CURINAV_ROSDISTRO set to a checkout of
 ros/rosdistro, each key is also looked up there."""
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ KEY_OF = {
     "numba": "python3-numba",
     "gymnasium": "python3-gymnasium-pip",
 }
-PIP_ONLY = {"torch", "pymunk", "rosbags"}  # no usable key: the README's pip line
+PIP_ONLY = {"torch", "pymunk", "rosbags"}  # no usable key: the pip line of docs/installation.md
 
 
 def package_keys() -> list[str]:
@@ -76,9 +76,9 @@ def test_no_key_that_does_not_resolve() -> None:
     assert "python3-pytorch-pip" not in keys and "python3-torch" not in keys
 
 
-def test_every_setup_requirement_is_behind_a_key_or_in_the_readme_pip_line() -> None:
+def test_every_setup_requirement_is_behind_a_key_or_in_the_install_page_pip_line() -> None:
     keys = set(package_keys())
-    readme = (REPO / "README.md").read_text()
+    readme = (REPO / "docs" / "installation.md").read_text()
     pip_lines = [ln for ln in readme.splitlines() if re.match(r"\s*(sudo )?(python3 -m )?pip3? install", ln)]
     rosdep_pip = [ln for ln in pip_lines if "torch==2.13.0" in ln]
     assert len(rosdep_pip) == 1, pip_lines  # one pip line for what rosdep cannot install

@@ -444,11 +444,11 @@ def test_params_file_with_a_wrong_type_exits_with_one_line(tmp_path: Path) -> No
     proc.stop()
 
 
-def test_readme_tables_list_every_parameter_and_topic() -> None:
+def test_docs_tables_list_every_parameter_and_topic() -> None:
     from curinav_ros.ros import policy_node, sim_node
 
-    readme = (REPO / "README.md").read_text()
-    section = readme[readme.index("## ROS 2 nodes") : readme.index("## Installing")]
+    page = (REPO / "docs" / "ros_nodes.md").read_text()
+    section = page[page.index("## Topics and parameters") :]
     for mod in (sim_node, policy_node):
         for spec in mod.PARAMS:
             assert f"| `{spec.name}` |" in section, spec.name
