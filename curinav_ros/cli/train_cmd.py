@@ -63,7 +63,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         default="local",
         help="local: worker processes on this machine (default); distributed: every process that "
         "torchrun starts, on one or several machines (rank 0 the parameter server, evaluator and "
-        "checkpoints, the other ranks rollout workers; README: Training on several machines)",
+        "checkpoints, the other ranks rollout workers; docs/distributed.md)",
     )
     p.add_argument(
         "--tensorboard",

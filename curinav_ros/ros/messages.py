@@ -179,7 +179,7 @@ def make_transform(parent: str, child: str, x: float, y: float, yaw: float, stam
 
 
 def make_episode(record: dict[str, Any]) -> String:
-    """An episode outcome as one line of JSON in std_msgs/String (see the README)."""
+    """An episode outcome as one line of JSON in std_msgs/String (see docs/ros_nodes.md)."""
     if record.get("outcome") not in OUTCOMES:
         raise ValueError(f"unknown outcome {record.get('outcome')!r}; expected one of {OUTCOMES}")
     return String(data=json.dumps(record, separators=(",", ":")))

@@ -2,7 +2,7 @@
 
 Each node lists its parameters once as :class:`ParamSpec` values; the same list
 declares them (with ``ParameterDescriptor`` description and range, read-only:
-they are read at start), prints ``--help`` and feeds the README table.
+they are read at start), prints ``--help`` and feeds the tables of docs/ros_nodes.md (tools/docs_tables.py).
 """
 
 from __future__ import annotations

@@ -311,7 +311,7 @@ class PolicyNode(Node):
 def main(argv: list[str] | None = None) -> int:
     return run_node(
         NAME,
-        "Drives a laser robot to a goal with a trained policy; see the README's ROS 2 section.",
+        "Drives a laser robot to a goal with a trained policy; see docs/ros_nodes.md and docs/deployment.md.",
         PARAMS,
         TOPICS,
         PolicyNode,

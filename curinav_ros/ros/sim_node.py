@@ -408,7 +408,7 @@ class SimNode(Node):
 def main(argv: list[str] | None = None) -> int:
     return run_node(
         NAME,
-        "Simulated laser robot (the paper's 2-D simulator) on a floor plan; see the README's ROS 2 section.",
+        "Simulated laser robot (the paper's 2-D simulator) on a floor plan; see docs/ros_nodes.md.",
         PARAMS,
         TOPICS,
         SimNode,
