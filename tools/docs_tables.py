@@ -23,6 +23,7 @@ import re
 import sys
 from collections.abc import Callable, Iterator
 from pathlib import Path
+from types import ModuleType
 
 REPO = Path(__file__).resolve().parents[1]
 BLOCK = re.compile(
@@ -41,7 +42,7 @@ def cell(text: object) -> str:
     return text.replace("|", "\\|").replace("<", "&lt;").replace(">", "&gt;")
 
 
-def _node_module(node: str):  # noqa: ANN202 - a module
+def _node_module(node: str) -> ModuleType:
     return importlib.import_module(f"curinav_ros.ros.{node}")
 
 
