@@ -1,6 +1,7 @@
 # policy_node parameters (the defaults). Use with:
 #   ros2 run curinav_ros policy_node --ros-args --params-file config/policy_node.yaml
-# On a real robot lower rate_hz (e.g. 3: 0.18 m/s, 24 deg/s), see the README's deploy section.
+# On a real robot name its profile (robot: "turtlebot3_burger"): rate_hz 0 then derives the rate
+# that keeps the trained steps within the base's limits (3.67 Hz: 0.22 m/s on a Burger).
 policy_node:
   ros__parameters:
     # policy checkpoint (.pt); empty = the bundled generalist policy
@@ -15,8 +16,12 @@ policy_node:
     cmd_topic: "cmd_vel"
     # publish geometry_msgs/TwistStamped instead of Twist
     stamped: false
-    # commands per second; sets the velocities (one step per period) ([0.1, 1000])
-    rate_hz: 10.0
+    # robot profile (config/robots: turtlebot3_burger, turtlebot3_waffle_pi, generic; or a YAML
+    # path): its velocity limits bound rate_hz; empty = none
+    robot: ""
+    # commands per second; sets the velocities (one step per period); 0 = the robot profile's
+    # highest rate within its limits, or 10 without a profile ([0, 1000])
+    rate_hz: 0.0
     # timer: act at rate_hz; scan: act once per new scan (lockstep sim) (timer | scan)
     trigger: "timer"
     # stop when this close (m) to the goal ([0, 100])

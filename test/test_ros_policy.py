@@ -16,6 +16,7 @@ from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import LaserScan
 
+from curinav_ros.core import world
 from curinav_ros.core.config import SimConfig
 from curinav_ros.core.frames import FrameError, Pose2D, planar_transform
 from curinav_ros.core.observation import make_observation
@@ -576,3 +577,50 @@ def test_an_undeclared_parameter_is_named_in_a_warning(model: Path, capfd: pytes
     assert f"parameter 'scan_topc' {ignored} (did you mean 'scan_topic'?" in err
     assert f"parameter 'zzz_unrelated' {ignored} (--help" in err
     assert "'goal_tolerance' is not declared" not in err
+
+
+def test_a_robot_profile_derives_the_decision_rate_from_its_limits(model: Path) -> None:
+    """robot:=turtlebot3_burger with rate_hz 0: the fastest rate at which a trained step stays within
+    0.22 m/s, so forward is exactly the Burger's top speed; without a profile the old 10 Hz."""
+    with in_process_node(model=str(model), robot="turtlebot3_burger") as node:
+        assert node.rate_hz == pytest.approx(0.22 / 0.06)
+        assert node.velocities[world.FORWARD] == pytest.approx((0.22, 0.0))
+        assert node.velocities[world.TURN_LEFT][1] <= 2.84
+    with in_process_node(model=str(model), robot="turtlebot3_burger", rate_hz=3.0) as node:
+        assert node.rate_hz == 3.0 and node.velocities[world.FORWARD][0] == pytest.approx(0.18)
+    with in_process_node(model=str(model)) as node:
+        assert node.rate_hz == 10.0 and node.profile is None
+
+
+@pytest.mark.parametrize(
+    "params, message",
+    [
+        ({"robot": "turtlebot3_burger", "rate_hz": 10.0}, "limits.max_linear_velocity 0.22 m/s"),
+        ({"robot": "turtlebot9"}, "unknown robot profile 'turtlebot9'"),
+        ({"rate_hz": 0.05}, "parameter 'rate_hz' = 0.05 is below 0.1"),
+    ],
+)
+def test_a_rate_the_robot_cannot_follow_or_an_unknown_profile_stops_the_start(
+    model: Path, params: dict[str, ParamValue], message: str
+) -> None:
+    from curinav_ros.ros.params import StartupError
+
+    with pytest.raises(StartupError, match=message):
+        with in_process_node(model=str(model), **params):
+            pass
+
+
+def test_a_bad_profile_file_exits_non_zero_with_one_line_naming_file_field_and_value(
+    tmp_path: Path, model: Path
+) -> None:
+    from curinav_ros.resources import config_dir
+
+    text = (config_dir() / "robots" / "turtlebot3_burger.yaml").read_text()
+    bad = tmp_path / "my_robot.yaml"
+    bad.write_text(text.replace("max_linear_velocity: 0.22", "max_linear_velocity: -0.22"))
+    proc = NodeProcess("policy_node", {"model": str(model), "robot": str(bad)}, DOMAIN_ID, tmp_path / "r.log")
+    assert proc.proc.wait(timeout=60) == 1
+    lines = [line for line in proc.log().splitlines() if line.strip()]
+    assert len(lines) == 1, lines
+    assert str(bad) in lines[0] and "limits.max_linear_velocity" in lines[0] and "-0.22" in lines[0]
+    proc.stop()

@@ -34,9 +34,10 @@ from rclpy.node import Node
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Float32MultiArray
 
-from curinav_ros.core.config import TaskConfig
+from curinav_ros.core.config import ConfigError, RobotConfig, TaskConfig
 from curinav_ros.core.frames import FrameError, goal_in_frame, lookup_stamp
 from curinav_ros.core.observation import make_observation
+from curinav_ros.core.robots import RobotProfile, load_profile
 from curinav_ros.core.scan_adapter import ScanAdapter, ScanAdapterConfig, ScanError, ScanGeometry
 from curinav_ros.core.world import FORWARD, TURN_LEFT, TURN_RIGHT
 from curinav_ros.ros import messages as m
@@ -54,6 +55,7 @@ NAME = "policy_node"
 TRIGGERS = ("timer", "scan")
 WARN_EVERY = 5.0  # s between repeats of one throttled warning
 QUIET_REASONS = ("no goal yet", "goal reached")  # zero commands that are not a fault
+MIN_RATE_HZ = 0.1  # slower than this, a decision's step would take over 10 s
 
 PARAMS = [
     ParamSpec("model", "", "policy checkpoint (.pt); empty = the bundled generalist policy"),
@@ -63,10 +65,17 @@ PARAMS = [
     ParamSpec("cmd_topic", "cmd_vel", "velocity command output"),
     ParamSpec("stamped", False, "publish geometry_msgs/TwistStamped instead of Twist"),
     ParamSpec(
+        "robot",
+        "",
+        "robot profile (config/robots: turtlebot3_burger, turtlebot3_waffle_pi, generic; or a YAML "
+        "path): its velocity limits bound rate_hz; empty = none",
+    ),
+    ParamSpec(
         "rate_hz",
-        DECISION_RATE_HZ,
-        "commands per second; sets the velocities (one step per period)",
-        0.1,
+        0.0,
+        f"commands per second; sets the velocities (one step per period); 0 = the robot profile's "
+        f"highest rate within its limits, or {DECISION_RATE_HZ:g} without a profile",
+        0.0,
         1000.0,
     ),
     ParamSpec(
@@ -106,12 +115,39 @@ TOPICS = [
 ]
 
 
+def robot_profile(robot: str) -> RobotProfile | None:
+    """The ``robot`` parameter's profile, None for none; a StartupError names what is wrong."""
+    if not robot:
+        return None
+    try:
+        return load_profile(robot)
+    except ConfigError as exc:
+        raise StartupError(f"robot: {exc}") from None
+
+
+def decision_rate(profile: RobotProfile | None, rate_hz: float, steps: RobotConfig) -> float:
+    """``rate_hz`` checked against the profile's limits, or with 0 the profile's
+    highest rate within them (DECISION_RATE_HZ without a profile)."""
+    if 0.0 < rate_hz < MIN_RATE_HZ:
+        raise StartupError(f"parameter 'rate_hz' = {rate_hz:g} is below {MIN_RATE_HZ:g} (or 0: derived)")
+    if profile is None:
+        return rate_hz or DECISION_RATE_HZ
+    if rate_hz == 0.0:
+        return profile.max_decision_rate(steps)
+    try:
+        profile.check_rate(rate_hz, steps)
+    except ConfigError as exc:
+        raise StartupError(f"robot: {exc}") from None
+    return rate_hz
+
+
 class PolicyNode(Node):
     def __init__(self, **node_kwargs: Any) -> None:
         """``node_kwargs`` go to rclpy's Node (e.g. context, parameter_overrides: the benchmark)."""
         super().__init__(NAME, **node_kwargs)
         p = declare_parameters(self, PARAMS)
         self.p = p
+        self.profile = robot_profile(p["robot"])  # a bad profile fails before torch loads
         import torch
 
         from curinav_ros.learning.policy import CheckpointError, Policy
@@ -133,7 +169,8 @@ class PolicyNode(Node):
                 max_hold_scans=p["max_hold_scans"], below_min_is_obstacle=p["below_min_is_obstacle"]
             ),
         )
-        rate = p["rate_hz"]
+        rate = decision_rate(self.profile, p["rate_hz"], sim.robot)
+        self.rate_hz = rate
         self.velocities = {
             FORWARD: (sim.robot.forward_step * rate, 0.0),
             TURN_LEFT: (0.0, sim.robot.turn_step * rate),
@@ -167,7 +204,9 @@ class PolicyNode(Node):
             self.create_timer(1.0 / rate, self.step)
         self.get_logger().info(
             f"model {self.policy.source} ({self.laser.num_beams} beams over {self.laser.fov_deg:g} deg, "
-            f"max range {self.laser.max_range:g} m); {p['trigger']} trigger at {rate:g} Hz: forward "
+            f"max range {self.laser.max_range:g} m); {p['trigger']} trigger at {rate:.4g} Hz"
+            + (f" (robot {self.profile.name})" if self.profile is not None else "")
+            + ": forward "
             f"{self.velocities[FORWARD][0]:.3g} m/s, turns {self.velocities[TURN_LEFT][1]:.3g} rad/s"
         )
 
