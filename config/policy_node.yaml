@@ -22,6 +22,10 @@ policy_node:
     # commands per second; sets the velocities (one step per period); 0 = the robot profile's
     # highest rate within its limits, or 10 without a profile ([0, 1000])
     rate_hz: 0.0
+    # with a robot profile and the timer trigger: cmd_vel goes out at this rate, ramped toward each
+    # decision's velocity within the profile's acceleration limits; 0 = one command per decision
+    # ([0, 1000])
+    control_rate_hz: 20.0
     # timer: act at rate_hz; scan: act once per new scan (lockstep sim) (timer | scan)
     trigger: "timer"
     # stop when this close (m) to the goal ([0, 100])

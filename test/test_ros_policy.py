@@ -624,3 +624,28 @@ def test_a_bad_profile_file_exits_non_zero_with_one_line_naming_file_field_and_v
     assert len(lines) == 1, lines
     assert str(bad) in lines[0] and "limits.max_linear_velocity" in lines[0] and "-0.22" in lines[0]
     proc.stop()
+
+
+@pytest.mark.parametrize("profile", ["turtlebot3_burger", "turtlebot3_waffle_pi"])
+def test_the_published_command_stream_respects_the_profiles_limits(
+    start: Callable[..., Started], profile: str
+) -> None:
+    """robot:=PROFILE: cmd_vel at control_rate_hz, ramped; checked on the messages received: speeds
+    within the limits, each change within (acceleration or deceleration) / control rate."""
+    from curinav_ros.core.robots import load_profile
+
+    control = 40.0
+    lim = load_profile(profile).limits
+    lis, robot, proc = start(robot=profile, rate_hz=0.0, control_rate_hz=control)
+    assert f"(robot {profile}), commands ramped at 40 Hz" in proc.log(), proc.log()
+    robot.give_goal(proc)
+    cmds = robot.next_commands(120)
+    eps = 1e-9
+    assert all(abs(v) <= lim.max_linear_velocity + eps and abs(w) <= lim.max_angular_velocity + eps
+               for v, w in cmds), cmds  # fmt: skip
+    for (v0, w0), (v1, w1) in zip(cmds, cmds[1:], strict=False):
+        assert abs(v1 - v0) <= max(lim.max_linear_acceleration, lim.max_linear_deceleration) / control + eps
+        assert abs(w1 - w0) <= max(lim.max_angular_acceleration, lim.max_angular_deceleration) / control + eps
+    # ramped, not bang-bang: values between zero and a decision's full speed occur
+    forward = load_profile(profile).max_decision_rate(ROBOT) * ROBOT.forward_step
+    assert any(0.0 < v < forward - 1e-6 for v, _ in cmds), cmds

@@ -36,6 +36,7 @@ from std_msgs.msg import Float32MultiArray
 
 from curinav_ros.core.config import ConfigError, RobotConfig, TaskConfig
 from curinav_ros.core.frames import FrameError, goal_in_frame, lookup_stamp
+from curinav_ros.core.motion import VelocityRamp
 from curinav_ros.core.observation import make_observation
 from curinav_ros.core.robots import RobotProfile, load_profile
 from curinav_ros.core.scan_adapter import ScanAdapter, ScanAdapterConfig, ScanError, ScanGeometry
@@ -75,6 +76,14 @@ PARAMS = [
         0.0,
         f"commands per second; sets the velocities (one step per period); 0 = the robot profile's "
         f"highest rate within its limits, or {DECISION_RATE_HZ:g} without a profile",
+        0.0,
+        1000.0,
+    ),
+    ParamSpec(
+        "control_rate_hz",
+        20.0,
+        "with a robot profile and the timer trigger: cmd_vel goes out at this rate, ramped toward each "
+        "decision's velocity within the profile's acceleration limits; 0 = one command per decision",
         0.0,
         1000.0,
     ),
@@ -200,12 +209,24 @@ class PolicyNode(Node):
             TwistStamped if p["stamped"] else Twist, p["cmd_topic"], qos.COMMAND
         )
         self.state_pub = self.create_publisher(Float32MultiArray, "policy_state", qos.POLICY_STATE)
+        # Smoothing: decisions set the target, a faster timer ramps the command toward it.
+        self.ramp: VelocityRamp | None = None
+        self.target: tuple[float, float] = (0.0, 0.0)
+        if self.profile is not None and p["trigger"] == "timer" and p["control_rate_hz"] > 0.0:
+            if p["control_rate_hz"] < rate:
+                raise StartupError(
+                    f"parameter 'control_rate_hz' = {p['control_rate_hz']:g} is below the decision rate "
+                    f"{rate:.4g} Hz"
+                )
+            self.ramp = VelocityRamp(self.profile.limits)
+            self.create_timer(1.0 / p["control_rate_hz"], self._on_control)
         if p["trigger"] == "timer":
             self.create_timer(1.0 / rate, self.step)
         self.get_logger().info(
             f"model {self.policy.source} ({self.laser.num_beams} beams over {self.laser.fov_deg:g} deg, "
             f"max range {self.laser.max_range:g} m); {p['trigger']} trigger at {rate:.4g} Hz"
             + (f" (robot {self.profile.name})" if self.profile is not None else "")
+            + (f", commands ramped at {p['control_rate_hz']:g} Hz" if self.ramp is not None else "")
             + ": forward "
             f"{self.velocities[FORWARD][0]:.3g} m/s, turns {self.velocities[TURN_LEFT][1]:.3g} rad/s"
         )
@@ -341,10 +362,21 @@ class PolicyNode(Node):
             else:
                 self.get_logger().warning(f"zero command: {reason}", throttle_duration_sec=WARN_EVERY)
         self.last_command, self.last_reason = (linear, angular), reason
-        stamp = self.get_clock().now().to_msg()
-        self.cmd_pub.publish(m.make_twist(linear, angular, self.p["stamped"], stamp, self.p["base_frame"]))
+        if self.ramp is not None:
+            self.target = (linear, angular)  # _on_control sends it, ramped
+        else:
+            self._publish_command(linear, angular)
         if not reason:
             self.state_pub.publish(m.make_policy_state(self.policy.last_probs, self.policy.last_value))
+
+    def _on_control(self) -> None:
+        """One control period: the command ramped toward the latest decision."""
+        assert self.ramp is not None
+        self._publish_command(*self.ramp.step(*self.target, 1.0 / self.p["control_rate_hz"]))
+
+    def _publish_command(self, linear: float, angular: float) -> None:
+        stamp = self.get_clock().now().to_msg()
+        self.cmd_pub.publish(m.make_twist(linear, angular, self.p["stamped"], stamp, self.p["base_frame"]))
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,0 +1,57 @@
+"""The velocity ramp (core/motion.py) against hand computations and the closed-form ramp."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from curinav_ros.core.config import RobotConfig
+from curinav_ros.core.motion import VelocityRamp, covered_per_decision
+from curinav_ros.core.robots import Limits, load_profile
+
+LIM = Limits(
+    max_linear_velocity=0.2,
+    max_angular_velocity=2.0,
+    max_linear_acceleration=1.0,
+    max_linear_deceleration=2.0,
+    max_angular_acceleration=4.0,
+    max_angular_deceleration=8.0,
+)
+
+
+def test_the_ramp_speeds_up_by_the_acceleration_and_slows_down_by_the_deceleration():
+    ramp = VelocityRamp(LIM)
+    assert ramp.step(0.2, 0.0, 0.05) == pytest.approx((0.05, 0.0))  # 1.0 m/s^2 x 0.05 s
+    assert ramp.step(0.2, 0.0, 0.05) == pytest.approx((0.10, 0.0))
+    assert ramp.step(0.0, 0.0, 0.025) == pytest.approx((0.05, 0.0))  # 2.0 m/s^2 x 0.025 s
+    assert ramp.step(0.0, 1.0, 0.05) == pytest.approx((0.0, 0.2))  # decel to 0; 4 rad/s^2 x 0.05
+    assert ramp.step(0.0, -1.0, 0.05) == pytest.approx((0.0, -0.2))  # reversing: the deceleration, 8 x 0.05
+    assert ramp.step(5.0, -9.0, 1.0) == pytest.approx((0.2, -2.0))  # targets clamped to the limits
+
+
+def test_a_decision_from_rest_covers_the_closed_form_ramp_distance():
+    """From rest toward V with acceleration a for T s (V / a < T): V T - V^2 / (2 a)."""
+    v, a, rate = 0.2, 1.0, 2.0  # T = 0.5 s, V / a = 0.2 s
+    (first, second) = covered_per_decision(LIM, [(v, 0.0), (v, 0.0)], rate, control_rate_hz=10_000.0)
+    assert first[0] == pytest.approx(v / rate - v * v / (2 * a), abs=1e-4)
+    assert second[0] == pytest.approx(v / rate, abs=1e-9)  # at speed: exactly one step
+    # a turn from rest, and the linear speed it has to lose first
+    _, turn = covered_per_decision(LIM, [(v, 0.0), (0.0, 1.0)], rate, control_rate_hz=10_000.0)
+    w, aw = 1.0, 4.0
+    assert turn[1] == pytest.approx(w / rate - w * w / (2 * aw), abs=1e-4)
+    assert turn[0] == pytest.approx(v * v / (2 * 2.0), abs=1e-4)  # braking distance at 2 m/s^2
+
+
+def test_a_burger_at_its_derived_rate_covers_the_trained_step_once_at_speed():
+    burger = load_profile("turtlebot3_burger")
+    steps = RobotConfig()
+    rate = burger.max_decision_rate(steps)
+    forward = (steps.forward_step * rate, 0.0)
+    turn = (0.0, steps.turn_step * rate)
+    covered = covered_per_decision(burger.limits, [forward] * 3 + [turn] * 2, rate, control_rate_hz=20.0)
+    assert covered[0][0] < steps.forward_step  # the first decision spends time accelerating
+    assert covered[2][0] == pytest.approx(steps.forward_step, rel=1e-6)
+    assert covered[4][1] == pytest.approx(steps.turn_step, rel=1e-6)
+    assert all(d <= steps.forward_step + 1e-12 and abs(a) <= steps.turn_step + 1e-12 for d, a in covered)
+    assert math.isclose(sum(a for _, a in covered), covered[3][1] + covered[4][1])
