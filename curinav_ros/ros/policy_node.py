@@ -34,9 +34,11 @@ from rclpy.node import Node
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Float32MultiArray
 
-from curinav_ros.core.config import TaskConfig
+from curinav_ros.core.config import ConfigError, RobotConfig, TaskConfig
 from curinav_ros.core.frames import FrameError, goal_in_frame, lookup_stamp
+from curinav_ros.core.motion import VelocityRamp
 from curinav_ros.core.observation import make_observation
+from curinav_ros.core.robots import RobotProfile, load_profile
 from curinav_ros.core.scan_adapter import ScanAdapter, ScanAdapterConfig, ScanError, ScanGeometry
 from curinav_ros.core.world import FORWARD, TURN_LEFT, TURN_RIGHT
 from curinav_ros.ros import messages as m
@@ -54,6 +56,7 @@ NAME = "policy_node"
 TRIGGERS = ("timer", "scan")
 WARN_EVERY = 5.0  # s between repeats of one throttled warning
 QUIET_REASONS = ("no goal yet", "goal reached")  # zero commands that are not a fault
+MIN_RATE_HZ = 0.1  # slower than this, a decision's step would take over 10 s
 
 PARAMS = [
     ParamSpec("model", "", "policy checkpoint (.pt); empty = the bundled generalist policy"),
@@ -63,10 +66,25 @@ PARAMS = [
     ParamSpec("cmd_topic", "cmd_vel", "velocity command output"),
     ParamSpec("stamped", False, "publish geometry_msgs/TwistStamped instead of Twist"),
     ParamSpec(
+        "robot",
+        "",
+        "robot profile (config/robots: turtlebot3_burger, turtlebot3_waffle_pi, generic; or a YAML "
+        "path): its velocity limits bound rate_hz; empty = none",
+    ),
+    ParamSpec(
         "rate_hz",
-        DECISION_RATE_HZ,
-        "commands per second; sets the velocities (one step per period)",
-        0.1,
+        0.0,
+        f"commands per second; sets the velocities (one step per period); 0 = the robot profile's "
+        f"highest rate within its limits, or {DECISION_RATE_HZ:g} without a profile",
+        0.0,
+        1000.0,
+    ),
+    ParamSpec(
+        "control_rate_hz",
+        20.0,
+        "with a robot profile and the timer trigger: cmd_vel goes out at this rate, ramped toward each "
+        "decision's velocity within the profile's acceleration limits; 0 = one command per decision",
+        0.0,
         1000.0,
     ),
     ParamSpec(
@@ -106,12 +124,39 @@ TOPICS = [
 ]
 
 
+def robot_profile(robot: str) -> RobotProfile | None:
+    """The ``robot`` parameter's profile, None for none; a StartupError names what is wrong."""
+    if not robot:
+        return None
+    try:
+        return load_profile(robot)
+    except ConfigError as exc:
+        raise StartupError(f"robot: {exc}") from None
+
+
+def decision_rate(profile: RobotProfile | None, rate_hz: float, steps: RobotConfig) -> float:
+    """``rate_hz`` checked against the profile's limits, or with 0 the profile's
+    highest rate within them (DECISION_RATE_HZ without a profile)."""
+    if 0.0 < rate_hz < MIN_RATE_HZ:
+        raise StartupError(f"parameter 'rate_hz' = {rate_hz:g} is below {MIN_RATE_HZ:g} (or 0: derived)")
+    if profile is None:
+        return rate_hz or DECISION_RATE_HZ
+    if rate_hz == 0.0:
+        return profile.max_decision_rate(steps)
+    try:
+        profile.check_rate(rate_hz, steps)
+    except ConfigError as exc:
+        raise StartupError(f"robot: {exc}") from None
+    return rate_hz
+
+
 class PolicyNode(Node):
     def __init__(self, **node_kwargs: Any) -> None:
         """``node_kwargs`` go to rclpy's Node (e.g. context, parameter_overrides: the benchmark)."""
         super().__init__(NAME, **node_kwargs)
         p = declare_parameters(self, PARAMS)
         self.p = p
+        self.profile = robot_profile(p["robot"])  # a bad profile fails before torch loads
         import torch
 
         from curinav_ros.learning.policy import CheckpointError, Policy
@@ -133,7 +178,8 @@ class PolicyNode(Node):
                 max_hold_scans=p["max_hold_scans"], below_min_is_obstacle=p["below_min_is_obstacle"]
             ),
         )
-        rate = p["rate_hz"]
+        rate = decision_rate(self.profile, p["rate_hz"], sim.robot)
+        self.rate_hz = rate
         self.velocities = {
             FORWARD: (sim.robot.forward_step * rate, 0.0),
             TURN_LEFT: (0.0, sim.robot.turn_step * rate),
@@ -163,11 +209,25 @@ class PolicyNode(Node):
             TwistStamped if p["stamped"] else Twist, p["cmd_topic"], qos.COMMAND
         )
         self.state_pub = self.create_publisher(Float32MultiArray, "policy_state", qos.POLICY_STATE)
+        # Smoothing: decisions set the target, a faster timer ramps the command toward it.
+        self.ramp: VelocityRamp | None = None
+        self.target: tuple[float, float] = (0.0, 0.0)
+        if self.profile is not None and p["trigger"] == "timer" and p["control_rate_hz"] > 0.0:
+            if p["control_rate_hz"] < rate:
+                raise StartupError(
+                    f"parameter 'control_rate_hz' = {p['control_rate_hz']:g} is below the decision rate "
+                    f"{rate:.4g} Hz"
+                )
+            self.ramp = VelocityRamp(self.profile.limits)
+            self.create_timer(1.0 / p["control_rate_hz"], self._on_control)
         if p["trigger"] == "timer":
             self.create_timer(1.0 / rate, self.step)
         self.get_logger().info(
             f"model {self.policy.source} ({self.laser.num_beams} beams over {self.laser.fov_deg:g} deg, "
-            f"max range {self.laser.max_range:g} m); {p['trigger']} trigger at {rate:g} Hz: forward "
+            f"max range {self.laser.max_range:g} m); {p['trigger']} trigger at {rate:.4g} Hz"
+            + (f" (robot {self.profile.name})" if self.profile is not None else "")
+            + (f", commands ramped at {p['control_rate_hz']:g} Hz" if self.ramp is not None else "")
+            + ": forward "
             f"{self.velocities[FORWARD][0]:.3g} m/s, turns {self.velocities[TURN_LEFT][1]:.3g} rad/s"
         )
 
@@ -302,10 +362,21 @@ class PolicyNode(Node):
             else:
                 self.get_logger().warning(f"zero command: {reason}", throttle_duration_sec=WARN_EVERY)
         self.last_command, self.last_reason = (linear, angular), reason
-        stamp = self.get_clock().now().to_msg()
-        self.cmd_pub.publish(m.make_twist(linear, angular, self.p["stamped"], stamp, self.p["base_frame"]))
+        if self.ramp is not None:
+            self.target = (linear, angular)  # _on_control sends it, ramped
+        else:
+            self._publish_command(linear, angular)
         if not reason:
             self.state_pub.publish(m.make_policy_state(self.policy.last_probs, self.policy.last_value))
+
+    def _on_control(self) -> None:
+        """One control period: the command ramped toward the latest decision."""
+        assert self.ramp is not None
+        self._publish_command(*self.ramp.step(*self.target, 1.0 / self.p["control_rate_hz"]))
+
+    def _publish_command(self, linear: float, angular: float) -> None:
+        stamp = self.get_clock().now().to_msg()
+        self.cmd_pub.publish(m.make_twist(linear, angular, self.p["stamped"], stamp, self.p["base_frame"]))
 
 
 def main(argv: list[str] | None = None) -> int:
