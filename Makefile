@@ -19,10 +19,6 @@ PYTEST_ARGS ?=
 
 .PHONY: test venv lint bench clean demo docs
 
-# the generated tables of README.md and docs/*.md (test/test_docs.py checks them)
-docs: $(STAMP)
-	$(PY) tools/docs_tables.py
-
 venv: $(STAMP)
 
 $(STAMP): setup.py setup.cfg package.xml
@@ -38,6 +34,10 @@ test: $(STAMP)
 # 20 episodes on map1: each outcome, a summary, a PNG of the paths and demo.mcap.
 demo: $(STAMP)
 	$(PY) -m curinav_ros.demo --episodes 20 --map map1 --out demo_trajectories.png
+
+# the generated tables of README.md and docs/*.md (test/test_docs.py checks them)
+docs: $(STAMP)
+	$(PY) tools/docs_tables.py
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
