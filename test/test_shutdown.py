@@ -94,10 +94,16 @@ class Run:
                 return
 
     def wait_until_evaluated(self, rows: int = 1, timeout: float = 180.0) -> None:
-        """Running for real: every child up, the evaluator has reported ``rows`` times."""
+        """Running for real: every child up, the evaluator has reported ``rows`` times, the
+        last after the workers trained (on a loaded machine the first evaluation can come
+        before their first step, and the tests then check a checkpoint that trained)."""
         progress = self.out / "progress.csv"
         end = time.monotonic() + timeout
-        while not (progress.is_file() and len(progress.read_text().splitlines()) > rows):
+
+        def trained() -> bool:
+            return len(progress.read_text().splitlines()) > rows and _last_env_steps(progress) > 0
+
+        while not (progress.is_file() and trained()):
             self._drain_tty()
             assert self.proc.poll() is None, self.finish()[1]
             assert time.monotonic() < end, "the run never reported an evaluation"
