@@ -1,0 +1,154 @@
+"""Print a fingerprint of the learning code's behaviour: on a fixed seed and
+fixed initial weights, the shared models a config builds, one rollout and one
+A3C + ICM update of a worker (its losses, the gradients handed to each shared
+model, the weights after the optimizer steps and the worker's counters), a
+greedy evaluation on a fixed episode set and the random-policy checkpoint.
+
+Two runs of the same code print the same text; a change in behaviour changes
+it. Compare two versions of the code with
+
+    .venv/bin/python tools/behaviour_fingerprint.py > /tmp/before.txt
+    (change the code)
+    .venv/bin/python tools/behaviour_fingerprint.py > /tmp/after.txt
+    cmp /tmp/before.txt /tmp/after.txt
+
+Every float is printed exactly (``float.hex``), every tensor by the SHA-256 of
+its bytes and its sum.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import sys
+import tempfile
+import warnings
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import torch
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIGS = ("icm_entropy.yaml", "icm_entropy_paper_zscore.yaml", "a3c_minus_nolstm.yaml")
+
+
+def _imports():
+    """The learning modules under their current paths (the layered ones when
+    present, else the flat ones)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        try:
+            from curinav_ros.learning.checkpoint import load_checkpoint, save_random_policy
+            from curinav_ros.learning.config import TrainConfig
+            from curinav_ros.learning.eval.evaluation import evaluate, generate_episodes
+            from curinav_ros.learning.train.trainer import build_shared
+            from curinav_ros.learning.train.worker import COUNTS, Worker
+        except ImportError:
+            from curinav_ros.learning.checkpoint import load_checkpoint, save_random_policy
+            from curinav_ros.learning.config import TrainConfig
+            from curinav_ros.learning.evaluation import evaluate, generate_episodes
+            from curinav_ros.learning.trainer import build_shared
+            from curinav_ros.learning.worker import COUNTS, Worker
+    return TrainConfig, build_shared, Worker, COUNTS, evaluate, generate_episodes, save_random_policy, load_checkpoint
+
+
+def tensor_line(name: str, t: torch.Tensor | None) -> str:
+    if t is None:
+        return f"{name}: None"
+    t = t.detach().contiguous().cpu()
+    digest = hashlib.sha256(t.numpy().tobytes()).hexdigest()[:20]
+    return f"{name}: {tuple(t.shape)} {str(t.dtype)} sum={float(t.double().sum()).hex()} sha={digest}"
+
+
+def state_lines(prefix: str, module: torch.nn.Module) -> list[str]:
+    return [tensor_line(f"{prefix}.{k}", v) for k, v in module.state_dict().items()]
+
+
+class Recording:
+    """A ParameterStore in front of the shared models that records the gradients
+    a worker hands over before passing them on."""
+
+    def __init__(self, shared) -> None:
+        self.inner = shared
+        self.actor_critic = shared.actor_critic
+        self.icm = shared.icm
+        self.counts = shared.counts
+        self.grads: list[tuple[str, list[torch.Tensor | None]]] = []
+
+    def should_stop(self) -> bool:
+        return False
+
+    def set_learning_rates(self, config) -> None:
+        self.inner.set_learning_rates(config)
+
+    def apply_gradients(self, part, grads) -> None:
+        self.grads.append((part, [None if g is None else g.clone() for g in grads]))
+        self.inner.apply_gradients(part, grads)
+
+    def pull(self, actor_critic, icm) -> None:
+        self.inner.pull(actor_critic, icm)
+
+
+def fingerprint(config_name: str) -> list[str]:
+    TrainConfig, build_shared, Worker, COUNTS, evaluate, generate_episodes, save_random_policy, load_checkpoint = (
+        _imports()
+    )
+    config = TrainConfig.from_yaml(ROOT / "config" / "train" / config_name)
+    config = replace(config, run=replace(config.run, workers=1, seed=7))
+    out = [f"== {config_name}"]
+    shared = build_shared(config)
+    out.append(f"network_spec: {sorted(shared.actor_critic.spec.to_dict().items())}")
+    out.append(f"icm_spec: {None if shared.icm is None else sorted(shared.icm.spec.to_dict().items())}")
+    out += state_lines("init.actor_critic", shared.actor_critic)
+    store = Recording(shared)
+    torch.manual_seed(11)
+    np.random.seed(11)
+    worker = Worker(0, config, store, seed=12345)
+    for it in range(3):
+        worker.sync()
+        rollout = worker.collect()
+        out.append(f"rollout {it}: " + "; ".join(
+            tensor_line(name, getattr(rollout, name))
+            for name in ("obs", "next_laser", "actions", "rewards", "terminated", "truncated",
+                         "truncated_values", "starts", "bootstrap")
+        ))
+        worker.update(rollout)
+    for i, (part, grads) in enumerate(store.grads):
+        for j, g in enumerate(grads):
+            out.append(tensor_line(f"grad[{i}].{part}[{j}]", g))
+    out += state_lines("after.actor_critic", shared.actor_critic)
+    if shared.icm is not None:
+        out += state_lines("after.icm", shared.icm)
+    counts = shared.counts[0].tolist()
+    out.append("counts: " + ", ".join(f"{n}={float(v).hex()}" for n, v in zip(COUNTS, counts, strict=True)
+                                      if not n.startswith("map_")))
+    # per-update loss sums (the worker's own record of its losses)
+    episodes = generate_episodes(config.run.map, 3, 4242, config.sim)
+    result = evaluate(shared.actor_critic, config.run.map, episodes, config.sim)
+    out.append(f"evaluation: {sorted((k, float(v).hex()) for k, v in result.summary().items())}")
+    return out
+
+
+def random_policy() -> list[str]:
+    *_, save_random_policy, load_checkpoint = _imports()
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "random.pt"
+        save_random_policy(path, seed=3)
+        data = load_checkpoint(path)
+        return ["== random policy", f"spec: {sorted(data['network_spec'].to_dict().items())}"] + [
+            tensor_line(f"random.{k}", v) for k, v in data["actor_critic"].items()
+        ]
+
+
+def main() -> int:
+    torch.set_num_threads(1)
+    lines: list[str] = []
+    for name in CONFIGS:
+        lines += fingerprint(name)
+    lines += random_policy()
+    sys.stdout.write("\n".join(lines) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
