@@ -24,7 +24,7 @@ test: $(STAMP)
 
 # sim_node + policy_node over localhost DDS, bundled Map1 policy, 20 episodes, PNG of the paths.
 demo: $(STAMP)
-	$(PY) -m curinav_ros.demo --episodes 20 --map map1 --out demo_trajectories.png
+	$(PY) -m curinav_ros.ros.demo --episodes 20 --map map1 --out demo_trajectories.png
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .

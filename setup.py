@@ -65,7 +65,7 @@ ENTRY_POINTS = {
 ROS_EXECUTABLES = {
     "sim_node": "curinav_ros.ros.sim_node:main",
     "policy_node": "curinav_ros.ros.policy_node:main",
-    "trainer": "curinav_ros.ros.trainer:main",
+    "trainer": "curinav_ros.cli.ros_trainer:main",
 }
 LAUNCHER_DIR = os.path.join("build", "ros_launchers")
 LAUNCHER = """#!/bin/sh

@@ -2,6 +2,10 @@
 
 __version__ = "0.1.0"
 
+from curinav_ros import _moved
+
+_moved.install()  # the old import paths of moved modules (DeprecationWarning)
+
 
 def _register_gym() -> None:
     try:

@@ -29,7 +29,7 @@ def generate_launch_description() -> LaunchDescription:
         cmd=[
             sys.executable,
             "-m",
-            "curinav_ros.demo",
+            "curinav_ros.ros.demo",
             "--monitor-only",
             "--map",
             map_name,

@@ -41,13 +41,13 @@ def make_demo_command() -> list[str]:
     """The command `make demo` runs (make -n: printed, not run)."""
     res = subprocess.run(["make", "-n", "-s", "demo"], cwd=REPO, capture_output=True, text=True, timeout=60)
     assert res.returncode == 0, res.stderr
-    (line,) = [ln for ln in res.stdout.splitlines() if "curinav_ros.demo" in ln]
+    (line,) = [ln for ln in res.stdout.splitlines() if "curinav_ros.ros.demo" in ln]
     return shlex.split(line)
 
 
 def test_make_demo_runs_the_demo_with_options_it_accepts() -> None:
     cmd = make_demo_command()
-    assert cmd[1:3] == ["-m", "curinav_ros.demo"], cmd
+    assert cmd[1:3] == ["-m", "curinav_ros.ros.demo"], cmd
     args = demo.build_parser().parse_args(cmd[3:])  # SystemExit on an unknown option
     assert (args.episodes, args.map, args.monitor_only) == (20, "map1", False)
 
@@ -145,10 +145,10 @@ def test_launch_file_names_existing_executables_and_parameters(monkeypatch: pyte
             if key in specs:
                 specs[key].check(value(v))  # of the declared type and range
     assert {k: value(v) for k, v in nodes[0].kwargs["parameters"][0].items()}["mode"] == "lockstep"
-    # the recorder: `python -m curinav_ros.demo --monitor-only ...` with options the demo accepts
+    # the recorder: `python -m curinav_ros.ros.demo --monitor-only ...` with options the demo accepts
     (monitor,) = [e for e in entities if kind(e) == "ExecuteProcess"]
     cmd = [str(value(part)) for part in monitor.kwargs["cmd"]]
-    assert cmd[1:3] == ["-m", "curinav_ros.demo"], cmd
+    assert cmd[1:3] == ["-m", "curinav_ros.ros.demo"], cmd
     args = demo.build_parser().parse_args(cmd[3:])
     assert args.monitor_only and (args.map, args.episodes, args.out) == ("map1", 20, "demo_trajectories.png")
     (handler,) = [e for e in entities if kind(e) == "RegisterEventHandler"]

@@ -21,35 +21,20 @@ from __future__ import annotations
 import hashlib
 import sys
 import tempfile
-import warnings
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import torch
 
+from curinav_ros.learning.checkpoint import load_checkpoint, save_random_policy
+from curinav_ros.learning.config import TrainConfig
+from curinav_ros.learning.eval.evaluation import evaluate, generate_episodes
+from curinav_ros.learning.train.trainer import build_shared
+from curinav_ros.learning.train.worker import COUNTS, Worker
+
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = ("icm_entropy.yaml", "icm_entropy_paper_zscore.yaml", "a3c_minus_nolstm.yaml")
-
-
-def _imports():
-    """The learning modules under their current paths (the layered ones when
-    present, else the flat ones)."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", DeprecationWarning)
-        try:
-            from curinav_ros.learning.checkpoint import load_checkpoint, save_random_policy
-            from curinav_ros.learning.config import TrainConfig
-            from curinav_ros.learning.eval.evaluation import evaluate, generate_episodes
-            from curinav_ros.learning.train.trainer import build_shared
-            from curinav_ros.learning.train.worker import COUNTS, Worker
-        except ImportError:
-            from curinav_ros.learning.checkpoint import load_checkpoint, save_random_policy
-            from curinav_ros.learning.config import TrainConfig
-            from curinav_ros.learning.evaluation import evaluate, generate_episodes
-            from curinav_ros.learning.trainer import build_shared
-            from curinav_ros.learning.worker import COUNTS, Worker
-    return TrainConfig, build_shared, Worker, COUNTS, evaluate, generate_episodes, save_random_policy, load_checkpoint
 
 
 def tensor_line(name: str, t: torch.Tensor | None) -> str:
@@ -90,9 +75,6 @@ class Recording:
 
 
 def fingerprint(config_name: str) -> list[str]:
-    TrainConfig, build_shared, Worker, COUNTS, evaluate, generate_episodes, save_random_policy, load_checkpoint = (
-        _imports()
-    )
     config = TrainConfig.from_yaml(ROOT / "config" / "train" / config_name)
     config = replace(config, run=replace(config.run, workers=1, seed=7))
     out = [f"== {config_name}"]
@@ -130,7 +112,6 @@ def fingerprint(config_name: str) -> list[str]:
 
 
 def random_policy() -> list[str]:
-    *_, save_random_policy, load_checkpoint = _imports()
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "random.pt"
         save_random_policy(path, seed=3)

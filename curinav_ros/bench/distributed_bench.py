@@ -31,7 +31,7 @@ import torch
 import torch.distributed.rpc as rpc
 
 from curinav_ros.learning.config import TrainConfig
-from curinav_ros.learning.distributed import (
+from curinav_ros.learning.train.distributed import (
     SERVER,
     DistributedConfig,
     ParameterServer,
@@ -41,12 +41,12 @@ from curinav_ros.learning.distributed import (
     init_rpc,
     serve,
 )
-from curinav_ros.learning.processes import StopRequest
-from curinav_ros.learning.torchrun import LoopbackNetworkError, loopback_network
-from curinav_ros.learning.trainer import build_shared
+from curinav_ros.learning.train.torchrun import LoopbackNetworkError, loopback_network
+from curinav_ros.learning.train.trainer import build_shared
+from curinav_ros.processes import StopRequest
 
-# torchrun without its DNS lookup of this host (curinav_ros/learning/torchrun.py)
-TORCHRUN = [sys.executable, "-m", "curinav_ros.learning.torchrun"]
+# torchrun without its DNS lookup of this host (curinav_ros/learning/train/torchrun.py)
+TORCHRUN = [sys.executable, "-m", "curinav_ros.learning.train.torchrun"]
 # Loopback on this machine (SPEC: networking); one torch thread per process.
 LOOPBACK_ENV = {"TP_SOCKET_IFNAME": "lo", "GLOO_SOCKET_IFNAME": "lo", "OMP_NUM_THREADS": "1"}
 

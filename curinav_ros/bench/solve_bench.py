@@ -20,8 +20,8 @@ from pathlib import Path
 
 from curinav_ros.learning.checkpoint import atomic_write_bytes
 from curinav_ros.learning.config import TrainConfig
-from curinav_ros.learning.report import evaluate_checkpoint
-from curinav_ros.learning.trainer import Trainer
+from curinav_ros.learning.eval.report import evaluate_checkpoint
+from curinav_ros.learning.train.trainer import Trainer
 
 
 @dataclass

@@ -26,9 +26,9 @@ from pathlib import Path
 import torch
 
 from curinav_ros.learning.config import TrainConfig
-from curinav_ros.learning.processes import child_context, describe_exit, start_children, stop_children
-from curinav_ros.learning.trainer import build_shared, worker_seed
-from curinav_ros.learning.worker import COUNTS, PHASES, SharedTraining, Worker, worker_process
+from curinav_ros.learning.train.trainer import build_shared, worker_seed
+from curinav_ros.learning.train.worker import COUNTS, PHASES, SharedTraining, Worker, worker_process
+from curinav_ros.processes import child_context, describe_exit, start_children, stop_children
 
 # (workers, robots per worker B): the settings `curinav bench train` measures.
 DEFAULT_SETTINGS = [(1, 1), (2, 1), (2, 16), (2, 64)]

@@ -31,7 +31,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 def run_generate(args: argparse.Namespace) -> int:
     from curinav_ros.core.config import SimConfig
-    from curinav_ros.learning.evaluation import (
+    from curinav_ros.learning.eval.evaluation import (
         EVAL_SEED,
         episodes_file,
         generate_episodes,

@@ -78,8 +78,8 @@ class Progress:
 
 
 def run(args: argparse.Namespace) -> int:
-    from curinav_ros.learning.evaluation import EVAL_SETTINGS
-    from curinav_ros.learning.report import evaluate_checkpoint, parse_goal_distance, parse_max_steps
+    from curinav_ros.learning.eval.evaluation import EVAL_SETTINGS
+    from curinav_ros.learning.eval.report import evaluate_checkpoint, parse_goal_distance, parse_max_steps
 
     goal_distance = None if args.goal_distance is None else parse_goal_distance(args.goal_distance)
     max_steps = None if args.max_steps is None else parse_max_steps(args.max_steps)

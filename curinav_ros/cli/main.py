@@ -12,7 +12,7 @@ import signal
 import sys
 
 from curinav_ros.core import ConfigError, MapError
-from curinav_ros.learning.processes import exit_status, install_stop_handlers
+from curinav_ros.processes import exit_status, install_stop_handlers
 
 # Subcommand modules, in help order.
 COMMAND_MODULES = [

@@ -63,7 +63,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     held = sub.add_parser(
         "heldout",
         help="write (or check) the held-out evaluation suite under maps/heldout/",
-        description="Generate the held-out suite (curinav_ros/learning/heldout.py: 3 families x 10 maps, "
+        description="Generate the held-out suite (curinav_ros/learning/eval/heldout.py: "
+        "3 families x 10 maps, "
         "generator seeds >= 1000000, reserved for evaluation) with each map's fixed episodes and a "
         "manifest. With --check, regenerate every map from the manifest and compare with the stored "
         "files instead (exit 1 when the generator no longer reproduces them).",
@@ -76,7 +77,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run_heldout(args: argparse.Namespace) -> int:
-    from curinav_ros.learning.heldout import build_suite, check_suite, suite_dir
+    from curinav_ros.learning.eval.heldout import build_suite, check_suite, suite_dir
 
     directory = args.out_dir or suite_dir()
     if args.check:

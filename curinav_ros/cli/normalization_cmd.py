@@ -7,7 +7,7 @@ import argparse
 import shlex
 from pathlib import Path
 
-from curinav_ros.learning.normalization import ZScoreMeasureConfig
+from curinav_ros.learning.model.normalization import ZScoreMeasureConfig
 
 _DEFAULTS = ZScoreMeasureConfig()
 
@@ -48,7 +48,7 @@ def run_measure(args: argparse.Namespace) -> int:
     from curinav_ros.cli.train_cmd import resolve_train_config
     from curinav_ros.core.config import SimConfig, read_yaml
     from curinav_ros.learning.config import TrainConfig
-    from curinav_ros.learning.normalization import (
+    from curinav_ros.learning.model.normalization import (
         default_stats_path,
         measure_zscore_stats,
         write_zscore_stats,

@@ -47,7 +47,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run_plot(args: argparse.Namespace) -> int:
-    from curinav_ros.learning.plots import FIG4_COLUMNS, plot_curves
+    from curinav_ros.learning.experiments.plots import FIG4_COLUMNS, plot_curves
 
     columns = tuple(args.columns) if args.columns else FIG4_COLUMNS
     print(f"wrote {plot_curves(args.runs, args.output, dpi=args.dpi, columns=columns)}")
@@ -55,8 +55,8 @@ def run_plot(args: argparse.Namespace) -> int:
 
 
 def run_plot_episodes(args: argparse.Namespace) -> int:
-    from curinav_ros.learning.plots import plot_episodes
-    from curinav_ros.learning.report import parse_goal_distance, parse_max_steps
+    from curinav_ros.learning.eval.report import parse_goal_distance, parse_max_steps
+    from curinav_ros.learning.experiments.plots import plot_episodes
 
     path, counts = plot_episodes(
         args.model,

@@ -52,7 +52,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from curinav_ros.learning.config import TrainConfig
-    from curinav_ros.learning.reproduce import (
+    from curinav_ros.learning.experiments.reproduce import (
         PAPER_VARIANTS,
         Campaign,
         variant_config,

@@ -77,7 +77,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from curinav_ros.learning.config import TrainConfig
-    from curinav_ros.learning.trainer import TrainingError, train
+    from curinav_ros.learning.train.trainer import TrainingError, train
 
     distributed = args.backend == "distributed"
     if distributed and args.workers is not None:
@@ -115,7 +115,7 @@ def run(args: argparse.Namespace) -> int:
         load_map(config.run.map)
     try:
         if distributed:
-            from curinav_ros.learning.distributed import train_distributed
+            from curinav_ros.learning.train.distributed import train_distributed
 
             return train_distributed(
                 config,

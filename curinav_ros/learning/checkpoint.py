@@ -19,7 +19,7 @@ from curinav_ros.core.config import ConfigError, SimConfig, build_dataclass
 from curinav_ros.core.files import atomic_write_bytes  # noqa: F401 - re-exported for learning/
 from curinav_ros.core.observation import observation_size
 from curinav_ros.learning.config import TrainConfig
-from curinav_ros.learning.networks import ICM, ActorCritic, IcmSpec, NetworkSpec
+from curinav_ros.learning.model.networks import ICM, ActorCritic, IcmSpec, NetworkSpec
 
 FORMAT = "curinav-checkpoint"
 VERSION = 1

@@ -13,7 +13,7 @@ import torch
 
 from curinav_ros.core.config import SimConfig
 from curinav_ros.learning.checkpoint import CheckpointError, build_models, load_checkpoint
-from curinav_ros.learning.networks import ActorCritic
+from curinav_ros.learning.model.networks import ActorCritic
 
 __all__ = ["CheckpointError", "Policy", "bundled_model_path", "default_model_path", "map1_model_path"]
 

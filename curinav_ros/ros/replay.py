@@ -264,7 +264,7 @@ def plot_replay(result: ReplayResult, out: str | Path, dpi: int = 110) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from curinav_ros.learning.plots import _save
+    from curinav_ros.learning.experiments.plots import _save
 
     fig, ax = plt.subplots(figsize=(8, 6))
     if result.grid is not None:

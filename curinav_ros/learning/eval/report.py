@@ -16,14 +16,14 @@ import numpy as np
 
 from curinav_ros.core.config import SENSOR_PRESETS, RandomizationConfig, SimConfig
 from curinav_ros.core.task import Episode
-from curinav_ros.learning import heldout
 from curinav_ros.learning.checkpoint import (
     atomic_write_bytes,
     build_models,
     load_checkpoint,
 )
 from curinav_ros.learning.config import TrainConfig
-from curinav_ros.learning.evaluation import (
+from curinav_ros.learning.eval import heldout
+from curinav_ros.learning.eval.evaluation import (
     EVAL_SEED,
     EVAL_SETTINGS,
     EvalResult,

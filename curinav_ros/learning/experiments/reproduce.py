@@ -34,10 +34,10 @@ from curinav_ros.learning.checkpoint import (
     save_checkpoint,
 )
 from curinav_ros.learning.config import TrainConfig
-from curinav_ros.learning.plots import RunCurve, plot_curves, read_run
-from curinav_ros.learning.report import evaluate_checkpoint
-from curinav_ros.learning.stats import ci_half_width
-from curinav_ros.learning.trainer import BEST, CHECKPOINT, Trainer
+from curinav_ros.learning.eval.report import evaluate_checkpoint
+from curinav_ros.learning.experiments.plots import RunCurve, plot_curves, read_run
+from curinav_ros.learning.experiments.stats import ci_half_width
+from curinav_ros.learning.train.trainer import BEST, CHECKPOINT, Trainer
 from curinav_ros.resources import config_dir
 
 # Table I of the paper, in its order.

@@ -23,9 +23,9 @@ from curinav_ros.core.mapstream import MapPrefetcher, MapStream
 from curinav_ros.core.sim import NavSim, PreparedMap
 from curinav_ros.core.world import FORWARD
 from curinav_ros.learning.config import TrainConfig
-from curinav_ros.learning.losses import a3c_loss, icm_loss, intrinsic_reward, n_step_returns
-from curinav_ros.learning.networks import ICM, ActorCritic, LstmState, step_inference
-from curinav_ros.learning.processes import ignore_stop_signals, parent_alive
+from curinav_ros.learning.model.losses import a3c_loss, icm_loss, intrinsic_reward, n_step_returns
+from curinav_ros.learning.model.networks import ICM, ActorCritic, LstmState, step_inference
+from curinav_ros.processes import ignore_stop_signals, parent_alive
 
 # Per-worker running totals, one row per worker (one writer each, so no lock:
 # see processes.py) plus a last row for the totals of earlier starts of a

@@ -18,7 +18,7 @@ from torch import nn
 
 from curinav_ros.core.observation import GOAL_FEATURES
 from curinav_ros.core.world import NUM_ACTIONS
-from curinav_ros.learning.normalization import check_normalization, parse_float_tuple
+from curinav_ros.learning.model.normalization import check_normalization, parse_float_tuple
 
 LstmState = tuple[torch.Tensor, torch.Tensor]
 

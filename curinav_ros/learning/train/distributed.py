@@ -48,10 +48,10 @@ import torch.distributed.rpc as rpc
 
 from curinav_ros.learning.checkpoint import atomic_write_bytes
 from curinav_ros.learning.config import TrainConfig
-from curinav_ros.learning.networks import ICM, ActorCritic
-from curinav_ros.learning.processes import StopRequest, exit_status, say
-from curinav_ros.learning.trainer import CHECKPOINT, Trainer, TrainingError, worker_seed
-from curinav_ros.learning.worker import COUNTS, SharedTraining, Worker
+from curinav_ros.learning.model.networks import ICM, ActorCritic
+from curinav_ros.learning.train.trainer import CHECKPOINT, Trainer, TrainingError, worker_seed
+from curinav_ros.learning.train.worker import COUNTS, SharedTraining, Worker
+from curinav_ros.processes import StopRequest, exit_status, say
 
 SERVER = "server"  # rank 0's name in the RPC group
 WORKERS_FILE = "workers.json"

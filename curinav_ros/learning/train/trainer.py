@@ -32,10 +32,17 @@ from curinav_ros.learning.checkpoint import (
     save_checkpoint,
 )
 from curinav_ros.learning.config import TrainConfig
-from curinav_ros.learning.evaluation import VALIDATION_SEED, evaluate, generate_episodes, merged
-from curinav_ros.learning.networks import ICM, ActorCritic, IcmSpec, NetworkSpec, initialize
-from curinav_ros.learning.normalization import icm_normalization, network_normalization, zscore_stats_for
-from curinav_ros.learning.processes import (
+from curinav_ros.learning.eval.evaluation import VALIDATION_SEED, evaluate, generate_episodes, merged
+from curinav_ros.learning.model.networks import ICM, ActorCritic, IcmSpec, NetworkSpec, initialize
+from curinav_ros.learning.model.normalization import (
+    icm_normalization,
+    network_normalization,
+    zscore_stats_for,
+)
+from curinav_ros.learning.train.shared_optim import SharedAdam
+from curinav_ros.learning.train.weight_average import WeightAverage
+from curinav_ros.learning.train.worker import SharedTraining, worker_process
+from curinav_ros.processes import (
     StopRequest,
     child_context,
     describe_exit,
@@ -45,9 +52,6 @@ from curinav_ros.learning.processes import (
     start_children,
     stop_children,
 )
-from curinav_ros.learning.shared_optim import SharedAdam
-from curinav_ros.learning.weight_average import WeightAverage
-from curinav_ros.learning.worker import SharedTraining, worker_process
 
 PROGRESS_FIELDS = [
     "env_steps",

@@ -8,8 +8,8 @@ outcome and a summary, and draws the trajectories on the map. sim_node records
 the run (rosbag2, MCAP) into demo.mcap beside the PNG (``--record``), which
 ``curinav replay`` reads.
 
-    python -m curinav_ros.demo [--episodes 20] [--map map1] [--model CKPT] [--out demo.png]
-    python -m curinav_ros.demo --monitor-only ...   # just the recorder (demo.launch.py starts the nodes)
+    python -m curinav_ros.ros.demo [--episodes 20] [--map map1] [--model CKPT] [--out demo.png]
+    python -m curinav_ros.ros.demo --monitor-only ...   # just the recorder (demo.launch.py starts the nodes)
 """
 
 from __future__ import annotations

@@ -151,7 +151,7 @@ def read_episodes(name: str, directory: Path | None = None) -> list[Episode]:
 
 def build_suite(directory: Path, config: SuiteConfig | None = None, seed: int | None = None) -> list[Path]:
     """Generate every map, its fixed episodes and the manifest into ``directory``."""
-    from curinav_ros.learning.evaluation import EVAL_SEED  # torch only when building
+    from curinav_ros.learning.eval.evaluation import EVAL_SEED  # torch only when building
 
     config = config or SuiteConfig()
     seed = EVAL_SEED if seed is None else seed

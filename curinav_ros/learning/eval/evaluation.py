@@ -22,7 +22,7 @@ from curinav_ros.core.maps import MapError, OccupancyMap, load_map
 from curinav_ros.core.sim import NavSim, sampling_robot
 from curinav_ros.core.task import Episode, EpisodeSampler, spl
 from curinav_ros.learning.checkpoint import atomic_write_bytes
-from curinav_ros.learning.networks import ActorCritic, step_inference
+from curinav_ros.learning.model.networks import ActorCritic, step_inference
 from curinav_ros.resources import maps_dir
 
 EVAL_SEED = 20180415  # the fixed test set ("300 random episodes", paper Sec. IV)
@@ -50,7 +50,7 @@ EVAL_SETTINGS = EvalSettings()
 def map_source(map_: str | OccupancyMap) -> str | OccupancyMap:
     """What ``load_map``/``NavSim`` take for an evaluation map name: a held-out suite map
     (``heldout/rooms_03``) is its YAML under maps/heldout/, anything else itself."""
-    from curinav_ros.learning import heldout
+    from curinav_ros.learning.eval import heldout
 
     return str(heldout.map_path(map_)) if heldout.is_suite_name(map_) else map_
 
@@ -112,7 +112,7 @@ def fixed_test_set(map_: str, count: int = 300, sim: SimConfig | None = None) ->
     """The fixed test set of a map: the saved file under maps/episodes/ for a
     bundled map, the suite's stored set for a held-out map (with their geodesic
     distances), else generated from EVAL_SEED (identical for every policy)."""
-    from curinav_ros.learning import heldout
+    from curinav_ros.learning.eval import heldout
 
     if heldout.is_suite_name(map_):
         return heldout.read_episodes(map_)[:count]
@@ -174,7 +174,7 @@ _GEODESIC_CACHE: dict[tuple, np.ndarray] = {}  # the evaluator reuses one valida
 def stored_geodesics(map_: str | OccupancyMap, episodes: list[Episode]) -> np.ndarray | None:
     """The held-out suite's stored geodesic distances of ``episodes`` (computed when the suite
     was built by the same search as ``geodesic_distances``), or None: compute them."""
-    from curinav_ros.learning import heldout
+    from curinav_ros.learning.eval import heldout
 
     if not heldout.is_suite_name(map_) or any(e.geodesic is None for e in episodes):
         return None

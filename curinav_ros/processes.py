@@ -56,7 +56,7 @@ def install_stop_handlers(handler: Callable[[int, object], None]) -> dict[int, o
 
 
 # What a worker or evaluator imports: the fork server imports it once for all.
-CHILD_MODULES = ("curinav_ros.learning.worker", "curinav_ros.learning.trainer")
+CHILD_MODULES = ("curinav_ros.learning.train.worker", "curinav_ros.learning.train.trainer")
 
 
 def child_context() -> multiprocessing.context.BaseContext:

@@ -7,7 +7,7 @@ configured resolver. Jobs that must keep their traffic on one machine
 (loopback tests, ``curinav bench train --backend distributed``, the README's
 loopback example) start torchrun through this module:
 
-    python -m curinav_ros.learning.torchrun --local-addr 127.0.0.1 ... -m curinav_ros.cli.main train ...
+    python -m curinav_ros.learning.train.torchrun --local-addr 127.0.0.1 ... -m curinav_ros.cli.main train ...
 
 Everything else is torchrun's own (``torch.distributed.run``), with the same
 arguments. Without ``--local-addr`` the name is ``socket.gethostname()``,

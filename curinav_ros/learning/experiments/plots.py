@@ -15,7 +15,7 @@ import numpy as np
 import yaml
 
 from curinav_ros.learning.checkpoint import atomic_write_bytes
-from curinav_ros.learning.stats import ci_half_width
+from curinav_ros.learning.experiments.stats import ci_half_width
 
 GRID_POINTS = 200
 OUTCOME_COLOURS = {"success": "tab:green", "collision": "tab:red", "timeout": "tab:orange"}
@@ -205,8 +205,8 @@ def plot_episodes(
     (``goal_distance``, ``max_steps``, ``sensor``; report.evaluation_config)."""
     from curinav_ros.core.maps import load_map
     from curinav_ros.learning.checkpoint import build_models, load_checkpoint
-    from curinav_ros.learning.evaluation import evaluate, map_source, stored_geodesics
-    from curinav_ros.learning.report import evaluation_config, evaluation_episodes, step_cap_text
+    from curinav_ros.learning.eval.evaluation import evaluate, map_source, stored_geodesics
+    from curinav_ros.learning.eval.report import evaluation_config, evaluation_episodes, step_cap_text
 
     if episodes < 1:
         raise ValueError(f"--episodes must be >= 1, got {episodes}")
