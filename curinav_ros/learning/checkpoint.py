@@ -15,11 +15,12 @@ from typing import Any
 
 import torch
 
-from curinav_ros.core.config import ConfigError, SimConfig, build_dataclass
-from curinav_ros.core.files import atomic_write_bytes  # noqa: F401 - re-exported for learning/
+from curinav_ros.core.config import ConfigError, SimConfig
+from curinav_ros.core.files import atomic_write_bytes
 from curinav_ros.core.observation import observation_size
 from curinav_ros.learning.config import TrainConfig
-from curinav_ros.learning.model.networks import ICM, ActorCritic, IcmSpec, NetworkSpec
+from curinav_ros.learning.model.networks import ICM, ActorCritic
+from curinav_ros.learning.model.specs import IcmSpec, NetworkSpec, model_specs, spec_from_dict
 
 FORMAT = "curinav-checkpoint"
 VERSION = 1
@@ -79,16 +80,13 @@ def load_checkpoint(path: str | Path) -> dict[str, Any]:
             raise CheckpointError(f"{path}: checkpoint lacks '{key}'")
     try:
         data["train_config_obj"] = TrainConfig.from_dict(data["train_config"], f"{path}: train_config")
-        spec = build_dataclass(NetworkSpec, data["network"], f"{path}: network")
+        # with the input normalization's statistics (z-scores) checked: shapes, finite, std > 0
+        spec = spec_from_dict(NetworkSpec, data["network"], f"{path}: network")
         icm_spec = (
-            build_dataclass(IcmSpec, data["icm_network"], f"{path}: icm_network")
+            spec_from_dict(IcmSpec, data["icm_network"], f"{path}: icm_network")
             if data.get("icm_network") is not None
             else None
         )
-        # The input normalization's statistics (z-scores): shapes, finite, std > 0.
-        spec.check(f"{path}: network")
-        if icm_spec is not None:
-            icm_spec.check(f"{path}: icm_network")
     except ConfigError as exc:
         raise CheckpointError(str(exc)) from None
     sim: SimConfig = data["train_config_obj"].sim
@@ -147,8 +145,9 @@ def save_random_policy(
     config = TrainConfig.from_dict(
         {**base.to_dict(), "sim": sim.to_dict(), "network": {"use_lstm": use_lstm}}
     )
+    spec, _ = model_specs(config)
     torch.manual_seed(seed)
-    model = ActorCritic(NetworkSpec(num_beams=sim.laser.num_beams, use_lstm=use_lstm))
+    model = ActorCritic(spec)
     save_checkpoint(
         path, actor_critic=model, icm=None, config=config, counters={"env_steps": 0, "updates": 0}
     )

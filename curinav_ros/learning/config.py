@@ -10,8 +10,8 @@ from typing import Any
 from curinav_ros.core.config import ConfigError, SimConfig, build_dataclass, read_yaml
 from curinav_ros.core.maps import MapError, resolve_map_path
 from curinav_ros.core.mapstream import MapEntry, parse_map_list
-from curinav_ros.learning.model.networks import INIT_SCHEMES
 from curinav_ros.learning.model.normalization import zscore_stats_for
+from curinav_ros.learning.model.specs import INIT_SCHEMES
 
 
 def parse_name_list(value: Any, where: str) -> tuple[str, ...]:
@@ -70,17 +70,17 @@ class IcmConfig:
 @dataclass(frozen=True)
 class NetworkConfig:
     use_lstm: bool = True
-    laser_gain: float = 1.0  # see networks.NetworkSpec.laser_gain
+    laser_gain: float = 1.0  # see model/specs.py NetworkSpec.laser_gain
     # Initial weights of the actor-critic: "torch" (PyTorch's layer defaults) or
     # "a3c" (the compact PyTorch A3C's: near-zero policy head, so the first
-    # policy is uniform for every seed); networks.INIT_SCHEMES.
+    # policy is uniform for every seed); model/specs.py INIT_SCHEMES.
     init: str = "torch"
-    # LayerNorm on the trunk's features before the LSTM (networks.NetworkSpec.feature_norm);
+    # LayerNorm on the trunk's features before the LSTM (model/specs.py NetworkSpec.feature_norm);
     # False = the paper's network.
     feature_norm: bool = False
     # "scale" (the observation as is, SPEC.md) or "zscore" (the authors' z-scores
     # with statistics of the training map, read from zscore_stats: a bundled name,
-    # "map1" = config/normalization/map1_zscore.yaml, or a .yaml path); normalization.py.
+    # "map1" = config/normalization/map1_zscore.yaml, or a .yaml path); model/normalization.py.
     input_normalization: str = "scale"
     zscore_stats: str = "map1"
 

@@ -303,7 +303,7 @@ def write_csv(result: ReplayResult, out: str | Path) -> Path:
     import csv
     import io
 
-    from curinav_ros.learning.checkpoint import atomic_write_bytes
+    from curinav_ros.core.files import atomic_write_bytes
 
     buf = io.StringIO()
     w = csv.writer(buf)

@@ -18,10 +18,10 @@ import numpy as np
 import torch
 
 from curinav_ros.core.config import SimConfig
+from curinav_ros.core.files import atomic_write_bytes
 from curinav_ros.core.maps import MapError, OccupancyMap, load_map
 from curinav_ros.core.sim import NavSim, sampling_robot
 from curinav_ros.core.task import Episode, EpisodeSampler, spl
-from curinav_ros.learning.checkpoint import atomic_write_bytes
 from curinav_ros.learning.model.networks import ActorCritic, step_inference
 from curinav_ros.resources import maps_dir
 

@@ -15,9 +15,9 @@ from typing import Any
 import numpy as np
 
 from curinav_ros.core.config import SENSOR_PRESETS, RandomizationConfig, SimConfig
+from curinav_ros.core.files import atomic_write_bytes
 from curinav_ros.core.task import Episode
 from curinav_ros.learning.checkpoint import (
-    atomic_write_bytes,
     build_models,
     load_checkpoint,
 )

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from curinav_ros.learning.checkpoint import atomic_write_bytes
+from curinav_ros.core.files import atomic_write_bytes
 from curinav_ros.learning.experiments.stats import ci_half_width
 
 GRID_POINTS = 200

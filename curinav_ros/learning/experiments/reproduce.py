@@ -27,8 +27,8 @@ from pathlib import Path
 import numpy as np
 
 from curinav_ros.core.config import ConfigError, read_yaml
+from curinav_ros.core.files import atomic_write_bytes
 from curinav_ros.learning.checkpoint import (
-    atomic_write_bytes,
     build_models,
     load_checkpoint,
     save_checkpoint,

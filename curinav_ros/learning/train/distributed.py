@@ -46,7 +46,7 @@ import torch
 import torch.distributed as dist
 import torch.distributed.rpc as rpc
 
-from curinav_ros.learning.checkpoint import atomic_write_bytes
+from curinav_ros.core.files import atomic_write_bytes
 from curinav_ros.learning.config import TrainConfig
 from curinav_ros.learning.model.networks import ICM, ActorCritic
 from curinav_ros.learning.train.trainer import CHECKPOINT, Trainer, TrainingError, worker_seed

@@ -24,21 +24,17 @@ import torch
 import torch.multiprocessing as mp
 import yaml
 
+from curinav_ros.core.files import atomic_write_bytes
 from curinav_ros.core.task import Episode
 from curinav_ros.learning.checkpoint import (
-    atomic_write_bytes,
     build_models,
     load_checkpoint,
     save_checkpoint,
 )
 from curinav_ros.learning.config import TrainConfig
 from curinav_ros.learning.eval.evaluation import VALIDATION_SEED, evaluate, generate_episodes, merged
-from curinav_ros.learning.model.networks import ICM, ActorCritic, IcmSpec, NetworkSpec, initialize
-from curinav_ros.learning.model.normalization import (
-    icm_normalization,
-    network_normalization,
-    zscore_stats_for,
-)
+from curinav_ros.learning.model.networks import ICM, ActorCritic, initialize
+from curinav_ros.learning.model.specs import model_specs
 from curinav_ros.learning.train.shared_optim import SharedAdam
 from curinav_ros.learning.train.weight_average import WeightAverage
 from curinav_ros.learning.train.worker import SharedTraining, worker_process
@@ -98,27 +94,15 @@ def worker_seed(config: TrainConfig, start_index: int, rank: int) -> int:
 
 def build_shared(config: TrainConfig) -> SharedTraining:
     torch.manual_seed(config.run.seed)  # reproducible initial weights
-    beams = config.sim.laser.num_beams
-    net = config.network
-    # The z-score statistics (network.input_normalization: zscore) go into the specs,
-    # so every model built from them, and every checkpoint, carries them.
-    stats = zscore_stats_for(net, config.sim)
-    actor_critic = ActorCritic(
-        NetworkSpec(
-            num_beams=beams,
-            use_lstm=net.use_lstm,
-            laser_gain=net.laser_gain,
-            feature_norm=net.feature_norm,
-            **network_normalization(stats),
-        )
-    )
-    initialize(actor_critic, net.init)
+    ac_spec, icm_spec = model_specs(config)
+    actor_critic = ActorCritic(ac_spec)
+    initialize(actor_critic, config.network.init)
     actor_critic.share_memory()
     a3c = config.a3c
     optim_ac = SharedAdam(actor_critic.parameters(), lr=a3c.lr, betas=a3c.betas, eps=a3c.eps)
     icm = optim_icm = None
-    if config.icm.enabled:
-        icm = ICM(IcmSpec(num_beams=beams, laser_gain=net.laser_gain, **icm_normalization(stats)))
+    if icm_spec is not None:
+        icm = ICM(icm_spec)
         icm.share_memory()
         optim_icm = SharedAdam(icm.parameters(), lr=config.icm.lr, betas=a3c.betas, eps=a3c.eps)
     return SharedTraining(
