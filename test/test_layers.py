@@ -1,6 +1,7 @@
 """The torch-free layers stay torch-free: the training config (with its
 validation), the model specs and their factory, the normalization statistics,
-the process rules. A subprocess imports each, so no earlier import hides one."""
+the episode sets and the held-out suite, the process rules. A subprocess
+imports each, so no earlier import hides one."""
 
 from __future__ import annotations
 
@@ -15,6 +16,8 @@ TORCH_FREE = [
     "curinav_ros.learning.config",
     "curinav_ros.learning.model.specs",
     "curinav_ros.learning.model.normalization",
+    "curinav_ros.learning.eval.episodes",
+    "curinav_ros.learning.eval.heldout",
 ]
 
 

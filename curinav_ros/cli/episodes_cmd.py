@@ -15,7 +15,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         "generate",
         help="write the seeded test set of each map to maps/episodes/<map>.json",
         description="Draw COUNT start/goal pairs per map from the fixed evaluation seed "
-        "(evaluation.EVAL_SEED) with the default simulator config and write them as JSON. "
+        "(episodes.EVAL_SEED) with the default simulator config and write them as JSON. "
         "`curinav evaluate` reads these files, so every policy sees the same episodes.",
     )
     gen.add_argument("--maps", nargs="+", default=BUNDLED_MAPS, help="map names (default: %(default)s)")
@@ -31,7 +31,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 def run_generate(args: argparse.Namespace) -> int:
     from curinav_ros.core.config import SimConfig
-    from curinav_ros.learning.eval.evaluation import (
+    from curinav_ros.learning.eval.episodes import (
         EVAL_SEED,
         episodes_file,
         generate_episodes,

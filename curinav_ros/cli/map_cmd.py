@@ -4,14 +4,14 @@ pairs; `curinav map generate`: write a procedural floor plan as map_server YAML 
 from __future__ import annotations
 
 import argparse
-import io
 from pathlib import Path
 
 import numpy as np
 
 from curinav_ros.core import EpisodeSampler, OccupancyMap, SimConfig, load_map
 from curinav_ros.core.floorplan import FAMILIES, generate_plan, parse_size
-from curinav_ros.core.maps import atomic_write_file, save_map
+from curinav_ros.core.maps import save_map
+from curinav_ros.viz import draw_map, pyplot, save_figure
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -142,13 +142,13 @@ def render_map(
     config: SimConfig | None = None,
 ) -> Path:
     """Draw ``map_name`` with ``pairs`` sampled episodes into ``output``; returns the path."""
-    plt = _pyplot()
+    plt = pyplot()
     grid = load_map(map_name)
     width, height = grid.size_m
     fig, ax = plt.subplots(figsize=(7.0, 7.0 * height / width + 0.6))
     _draw_panel(plt, ax, grid, pairs, seed, config or SimConfig(), title_size=10)
     fig.tight_layout()
-    return _save(plt, fig, output, dpi)
+    return save_figure(fig, output, dpi)
 
 
 def render_gallery(
@@ -161,7 +161,7 @@ def render_gallery(
     config: SimConfig | None = None,
 ) -> Path:
     """Several maps side by side in one figure (``cols`` per row), each as ``render_map`` draws it."""
-    plt = _pyplot()
+    plt = pyplot()
     grids = [load_map(m) for m in map_names]
     cols = min(cols, len(grids))
     rows = -(-len(grids) // cols)
@@ -173,25 +173,7 @@ def render_gallery(
         else:
             ax.set_axis_off()
     fig.tight_layout()
-    return _save(plt, fig, output, dpi)
-
-
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def _save(plt, fig, output: Path, dpi: int) -> Path:
-    output = Path(output)
-    buf = io.BytesIO()
-    fig.savefig(buf, format=output.suffix.lstrip(".") or "png", dpi=dpi)
-    plt.close(fig)
-    atomic_write_file(output, buf.getvalue())
-    return output
+    return save_figure(fig, output, dpi)
 
 
 def _draw_panel(
@@ -201,13 +183,7 @@ def _draw_panel(
 
     width, height = grid.size_m
     ox, oy = grid.origin
-    shade = np.where(grid.occupied, 0.15, 1.0)
-    if grid.unknown is not None:
-        shade[grid.unknown & grid.occupied] = 0.72  # unknown: light grey, still an obstacle
-    ax.imshow(
-        shade, cmap="gray", vmin=0.0, vmax=1.0, origin="lower",
-        extent=(ox, ox + width, oy, oy + height), interpolation="nearest",
-    )
+    draw_map(ax, grid, unknown_shade=0.72)  # unknown: light grey, still an obstacle
     if pairs:
         sampler = EpisodeSampler(grid, config.robot, config.task)
         rng = np.random.default_rng(seed)

@@ -197,11 +197,9 @@ def summary(rec: Recording, map_name: str | None = None) -> str:
 
 
 def plot(rec: Recording, map_name: str, out: Path) -> None:
-    import matplotlib
+    from curinav_ros.viz import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     grid = load_map(map_name)
     w, h = grid.size_m
     ox, oy = grid.origin
@@ -222,9 +220,7 @@ def plot(rec: Recording, map_name: str, out: Path) -> None:
     ax.set_ylabel("y (m)")
     ax.set_aspect("equal")
     fig.tight_layout()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out)
-    plt.close(fig)
+    save_figure(fig, out)
 
 
 def run_demo(args: argparse.Namespace) -> int:

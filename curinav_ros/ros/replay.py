@@ -259,13 +259,9 @@ def replay_bag(
 
 def plot_replay(result: ReplayResult, out: str | Path, dpi: int = 110) -> Path:
     """The odometry path, the goals, and where the replayed command differs from the recorded one."""
-    import matplotlib
+    from curinav_ros.viz import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from curinav_ros.learning.experiments.plots import _save
-
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(8, 6))
     if result.grid is not None:
         g = result.grid
@@ -293,9 +289,7 @@ def plot_replay(result: ReplayResult, out: str | Path, dpi: int = 110) -> Path:
     ax.set_aspect("equal")
     ax.legend(loc="best", fontsize=8)
     fig.tight_layout()
-    path = _save(fig, out, dpi)
-    plt.close(fig)
-    return path
+    return save_figure(fig, out, dpi)
 
 
 def write_csv(result: ReplayResult, out: str | Path) -> Path:

@@ -1,33 +1,54 @@
 """The evaluation protocol (SPEC.md): greedy policy, a fixed seeded episode set
 per map, 400-step cap; all episodes of a set run as one batch of robots.
 
-Beyond the paper (SPEC_NOTES.md "Evaluation for generalization"): the held-out
-suite's maps and episodes (``learning/heldout.py``), episode sets drawn in a
-geodesic range (``goal_distance_episodes``), a distance-scaled step cap and a
+Which episodes: ``episodes.py``. Beyond the paper (SPEC_NOTES.md "Evaluation
+for generalization"): the held-out suite's maps and episodes (``heldout.py``),
+episode sets drawn in a geodesic range (``goal_distance_episodes``), a distance-scaled step cap and a
 simulated real scanner (``SENSOR_PRESETS``) are options of ``curinav evaluate``
-(``learning/report.py``); without them every number is as before."""
+(``report.py``); without them every number is as before."""
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
-from pathlib import Path
 
 import numpy as np
 import torch
 
 from curinav_ros.core.config import SimConfig
-from curinav_ros.core.files import atomic_write_bytes
-from curinav_ros.core.maps import MapError, OccupancyMap, load_map
-from curinav_ros.core.sim import NavSim, sampling_robot
-from curinav_ros.core.task import Episode, EpisodeSampler, spl
+from curinav_ros.core.sim import NavSim
+from curinav_ros.core.task import Episode, spl
+from curinav_ros.learning.eval.episodes import (
+    EVAL_SEED,
+    VALIDATION_SEED,
+    episodes_file,
+    fixed_test_set,
+    generate_episodes,
+    goal_distance_episodes,
+    map_source,
+    stored_geodesics,
+    write_episode_set,
+)
 from curinav_ros.learning.model.networks import ActorCritic, step_inference
-from curinav_ros.resources import maps_dir
 
-EVAL_SEED = 20180415  # the fixed test set ("300 random episodes", paper Sec. IV)
-VALIDATION_SEED = 777  # the training-time evaluator's own set, so model selection
-# never looks at the test set
+# The episode sets' names stay importable from here too (episodes.py is their home).
+__all__ = [
+    "EVAL_SEED",
+    "EVAL_SETTINGS",
+    "EvalResult",
+    "EvalSettings",
+    "VALIDATION_SEED",
+    "episodes_file",
+    "evaluate",
+    "fixed_test_set",
+    "generate_episodes",
+    "geodesic_distances",
+    "goal_distance_episodes",
+    "map_source",
+    "merged",
+    "stored_geodesics",
+    "write_episode_set",
+]
 
 
 @dataclass(frozen=True)
@@ -45,84 +66,6 @@ class EvalSettings:
 
 
 EVAL_SETTINGS = EvalSettings()
-
-
-def map_source(map_: str | OccupancyMap) -> str | OccupancyMap:
-    """What ``load_map``/``NavSim`` take for an evaluation map name: a held-out suite map
-    (``heldout/rooms_03``) is its YAML under maps/heldout/, anything else itself."""
-    from curinav_ros.learning.eval import heldout
-
-    return str(heldout.map_path(map_)) if heldout.is_suite_name(map_) else map_
-
-
-def episodes_file(map_name: str) -> Path:
-    return maps_dir() / "episodes" / f"{map_name}.json"
-
-
-def generate_episodes(map_: str, count: int, seed: int, sim: SimConfig | None = None) -> list[Episode]:
-    """``count`` episodes drawn deterministically from ``seed`` (for the largest robot
-    radius of a randomized config, ``sim.sampling_robot``)."""
-    sim = sim or SimConfig()
-    sampler = EpisodeSampler(load_map(map_source(map_)), sampling_robot(sim), sim.task)
-    rng = np.random.default_rng(seed)
-    return [sampler.sample(rng) for _ in range(count)]
-
-
-def goal_distance_episodes(
-    map_: str, count: int, lo: float, hi: float, sim: SimConfig | None = None, seed: int = EVAL_SEED
-) -> list[Episode]:
-    """``count`` episodes of ``map_`` whose geodesic start-goal distance lies in [lo, hi] m,
-    drawn from ``seed`` by the training sampler's range draw (``EpisodeSampler``), so the
-    set is the same for every policy. MapError naming the map and the range when the map
-    holds no such pair (checked before any draw) or a draw found none. The episodes carry
-    no geodesic: the evaluation computes the exact one of each, as for any fixed set."""
-    sim = sim or SimConfig()
-    task = replace(sim.task, goal_distance_min=float(lo), goal_distance_max=float(hi))
-    sampler = EpisodeSampler(load_map(map_source(map_)), sampling_robot(sim), task)
-    sampler.prepare_goal_fields()
-    fields = [sampler.goal_field(j)[2] for j in range(sampler.num_goal_sources)]
-    longest = max((float(d[-1]) for d in fields if d.size), default=0.0)
-    flag = f"--goal-distance {lo:g}:{hi:g}"
-    if longest < lo:
-        raise MapError(
-            f"{flag}: map '{map_}' has no start-goal pair with a geodesic distance in "
-            f"[{lo:g}, {hi:g}] m (the longest it holds is about {longest:.1f} m)"
-        )
-    rng = np.random.default_rng(seed)
-    episodes = [sampler.sample(rng) for _ in range(count)]
-    if sampler.range_misses:
-        raise MapError(
-            f"{flag}: map '{map_}' holds too few start-goal pairs with a geodesic distance in "
-            f"[{lo:g}, {hi:g}] m ({sampler.range_misses} of {count} draws found none)"
-        )
-    return [replace(ep, geodesic=None) for ep in episodes]
-
-
-def write_episode_set(path: Path, map_name: str, episodes: list[Episode], seed: int) -> None:
-    doc = {
-        "map": map_name,
-        "seed": seed,
-        "episodes": [[e.x, e.y, e.heading, e.goal_x, e.goal_y] for e in episodes],
-    }
-    text = json.dumps(doc, indent=0).encode()
-    atomic_write_bytes(path, lambda f: f.write(text))
-
-
-def fixed_test_set(map_: str, count: int = 300, sim: SimConfig | None = None) -> list[Episode]:
-    """The fixed test set of a map: the saved file under maps/episodes/ for a
-    bundled map, the suite's stored set for a held-out map (with their geodesic
-    distances), else generated from EVAL_SEED (identical for every policy)."""
-    from curinav_ros.learning.eval import heldout
-
-    if heldout.is_suite_name(map_):
-        return heldout.read_episodes(map_)[:count]
-    path = episodes_file(map_)
-    if path.is_file():
-        doc = json.loads(path.read_text())
-        saved = [Episode(*map(float, row)) for row in doc["episodes"]]
-        if len(saved) >= count:
-            return saved[:count]
-    return generate_episodes(map_, count, EVAL_SEED, sim)
 
 
 @dataclass
@@ -169,16 +112,6 @@ def merged(name: str, results: list[EvalResult]) -> EvalResult:
 
 
 _GEODESIC_CACHE: dict[tuple, np.ndarray] = {}  # the evaluator reuses one validation set
-
-
-def stored_geodesics(map_: str | OccupancyMap, episodes: list[Episode]) -> np.ndarray | None:
-    """The held-out suite's stored geodesic distances of ``episodes`` (computed when the suite
-    was built by the same search as ``geodesic_distances``), or None: compute them."""
-    from curinav_ros.learning.eval import heldout
-
-    if not heldout.is_suite_name(map_) or any(e.geodesic is None for e in episodes):
-        return None
-    return np.array([float(e.geodesic) for e in episodes])
 
 
 def geodesic_distances(sim: NavSim, episodes: list[Episode]) -> np.ndarray:

@@ -1,8 +1,9 @@
 """The held-out evaluation suite: generated floor plans no training run may draw
-(issue 7, item 5; SPEC_NOTES.md "Held-out suite").
+(SPEC_NOTES.md "Held-out suite"). This file builds and checks the suite; its
+readers are in ``episodes.py`` (torch-free, as this file).
 
 ``maps/heldout/`` holds, per map, the map_server YAML + PGM and its fixed
-episodes (``episodes/<name>.json``, drawn from ``evaluation.EVAL_SEED`` with
+episodes (``episodes/<name>.json``, drawn from ``episodes.EVAL_SEED`` with
 each episode's geodesic start-goal distance), and ``manifest.json``: the
 generator arguments of every map and a digest of its grid, so
 ``curinav map heldout --check`` (and the tests) can regenerate every map from
@@ -22,19 +23,32 @@ import json
 import math
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from curinav_ros.core.config import SimConfig
 from curinav_ros.core.files import atomic_write_bytes
 from curinav_ros.core.floorplan import FAMILIES, generate_floorplan
-from curinav_ros.core.maps import MapError, OccupancyMap, load_map, save_map
+from curinav_ros.core.maps import OccupancyMap, load_map, save_map
 from curinav_ros.core.mapstream import HELDOUT_SEED_MIN
-from curinav_ros.core.task import Episode, EpisodeSampler, geodesic_distance
-from curinav_ros.resources import maps_dir
+from curinav_ros.core.task import EpisodeSampler, geodesic_distance
+from curinav_ros.learning.eval.episodes import (  # the suite's readers, also under heldout.*
+    EVAL_SEED,
+    SUITE,
+    episodes_path,
+    expand,
+    is_suite_name,
+    map_path,
+    read_episodes,
+    read_manifest,
+    suite_dir,
+    write_episode_set,
+)
 
-SUITE = "heldout"  # `curinav evaluate --maps heldout`: every map of the suite
+__all__ = [
+    "SUITE", "HeldoutMap", "SuiteConfig", "build_suite", "check_suite", "episodes_path", "expand",
+    "grid_digest", "is_suite_name", "map_path", "read_episodes", "read_manifest", "suite_dir", "suite_maps",
+]
 
 
 @dataclass(frozen=True)
@@ -66,10 +80,6 @@ class HeldoutMap:
         )
 
 
-def suite_dir() -> Path:
-    return maps_dir() / SUITE
-
-
 def suite_maps(config: SuiteConfig | None = None) -> list[HeldoutMap]:
     """The suite's maps, a pure function of ``config``."""
     config = config or SuiteConfig()
@@ -95,64 +105,8 @@ def grid_digest(grid: OccupancyMap) -> str:
     return h.hexdigest()
 
 
-def is_suite_name(name: object) -> bool:
-    """``heldout`` or ``heldout/<map>`` (anything else, e.g. a path or a map object: no)."""
-    return isinstance(name, str) and (name == SUITE or name.startswith(SUITE + "/"))
-
-
-def read_manifest(directory: Path | None = None) -> dict[str, Any]:
-    path = (directory or suite_dir()) / "manifest.json"
-    try:
-        doc = json.loads(path.read_text())
-    except (OSError, ValueError) as exc:
-        raise MapError(f"{path}: cannot read the held-out manifest: {exc}") from None
-    if not isinstance(doc, dict) or not isinstance(doc.get("maps"), list):
-        raise MapError(f"{path}: expected a mapping with a 'maps' list")
-    return doc
-
-
-def expand(names: list[str], directory: Path | None = None) -> list[str]:
-    """``heldout`` becomes every suite map (``heldout/rooms_00`` ...); others stay as they are."""
-    out: list[str] = []
-    for name in names:
-        if name == SUITE:
-            out += [f"{SUITE}/{m['name']}" for m in read_manifest(directory)["maps"]]
-        else:
-            out.append(name)
-    return out
-
-
-def map_path(name: str, directory: Path | None = None) -> Path:
-    """The YAML of suite map ``heldout/<name>``; MapError for one not in the manifest."""
-    short = name.split("/", 1)[1] if "/" in name else name
-    known = [m["name"] for m in read_manifest(directory)["maps"]]
-    if short not in known:
-        raise MapError(f"unknown held-out map '{name}': the manifest lists {', '.join(known)}")
-    return (directory or suite_dir()) / f"{short}.yaml"
-
-
-def episodes_path(name: str, directory: Path | None = None) -> Path:
-    short = name.split("/", 1)[1] if "/" in name else name
-    return (directory or suite_dir()) / "episodes" / f"{short}.json"
-
-
-def read_episodes(name: str, directory: Path | None = None) -> list[Episode]:
-    """The fixed episodes of suite map ``name``, each with its stored geodesic distance."""
-    path = episodes_path(name, directory)
-    try:
-        doc = json.loads(path.read_text())
-    except (OSError, ValueError) as exc:
-        raise MapError(f"{path}: cannot read the episodes of '{name}': {exc}") from None
-    return [
-        Episode(*map(float, row), geodesic=None if g is None else float(g))
-        for row, g in zip(doc["episodes"], doc["geodesic"], strict=True)
-    ]
-
-
 def build_suite(directory: Path, config: SuiteConfig | None = None, seed: int | None = None) -> list[Path]:
     """Generate every map, its fixed episodes and the manifest into ``directory``."""
-    from curinav_ros.learning.eval.evaluation import EVAL_SEED  # torch only when building
-
     config = config or SuiteConfig()
     seed = EVAL_SEED if seed is None else seed
     sim = SimConfig()
@@ -169,18 +123,12 @@ def build_suite(directory: Path, config: SuiteConfig | None = None, seed: int | 
         episodes = [sampler.sample(rng) for _ in range(config.episodes)]
         geo = [geodesic_distance(sampler.clear, sampler.map, e.x, e.y, e.goal_x, e.goal_y) for e in episodes]
         geo = [g if math.isfinite(g) else None for g in geo]  # strict JSON: no NaN
-        doc = {
-            "map": f"{SUITE}/{spec.name}",
-            "seed": seed,
-            "episodes": [[e.x, e.y, e.heading, e.goal_x, e.goal_y] for e in episodes],
-            "geodesic": geo,
-        }
         path = directory / "episodes" / f"{spec.name}.json"
-        text = json.dumps(doc, indent=0).encode()
-        atomic_write_bytes(path, lambda f, text=text: f.write(text))
+        write_episode_set(path, f"{SUITE}/{spec.name}", episodes, seed, geodesic=geo)
         entries.append({**asdict(spec), "digest": grid_digest(grid), "episodes": config.episodes})
         written += [yaml_path, pgm_path, path]
     manifest = {
+        # the text of the committed manifest (the suite's generator at the time it was built)
         "description": "held-out evaluation suite (curinav_ros/learning/heldout.py); generator seeds "
         f">= {HELDOUT_SEED_MIN} are reserved for evaluation",
         "suite": asdict(config),

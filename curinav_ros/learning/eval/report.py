@@ -22,18 +22,17 @@ from curinav_ros.learning.checkpoint import (
     load_checkpoint,
 )
 from curinav_ros.learning.config import TrainConfig
-from curinav_ros.learning.eval import heldout
-from curinav_ros.learning.eval.evaluation import (
+from curinav_ros.learning.eval.episodes import (
     EVAL_SEED,
-    EVAL_SETTINGS,
-    EvalResult,
-    evaluate,
+    SUITE,
+    expand,
     fixed_test_set,
     goal_distance_episodes,
+    is_suite_name,
     map_source,
-    merged,
     stored_geodesics,
 )
+from curinav_ros.learning.eval.evaluation import EVAL_SETTINGS, EvalResult, evaluate, merged
 
 # Columns of the CSV (and keys of each JSON row), in order.
 CSV_FIELDS = [
@@ -303,7 +302,7 @@ def evaluate_checkpoint(
         sensor=sensor or "",
         goal_distance=goal_distance,
     )
-    names = heldout.expand(list(maps))
+    names = expand(list(maps))
     # every map's goal range is checked before any evaluation runs
     sets = [evaluation_episodes(name, episodes, sim, goal_distance) for name in names]
     suite: dict[str, list[EvalResult]] = {}
@@ -318,16 +317,16 @@ def evaluate_checkpoint(
         )
         report.rows.append({"map": name, **result.summary()})
         report.results.append(result)
-        if heldout.is_suite_name(name):
+        if is_suite_name(name):
             suite.setdefault(name.split("/", 1)[1].rsplit("_", 1)[0], []).append(result)
         elif max(load_map_size(name)) > EVAL_SETTINGS.band_min_side:
             report.bands += distance_bands(name, [result])
     if suite:
         everything = [r for group in suite.values() for r in group]
         for family, group in suite.items():
-            label = f"{heldout.SUITE}/{family}* ({len(group)} maps)"
+            label = f"{SUITE}/{family}* ({len(group)} maps)"
             report.rows.append({"map": label, **merged(label, group).summary()})
-        label = f"{heldout.SUITE} ({len(everything)} maps)"
+        label = f"{SUITE} ({len(everything)} maps)"
         report.rows.append({"map": label, **merged(label, everything).summary()})
         report.bands += distance_bands(label, everything)
     return report

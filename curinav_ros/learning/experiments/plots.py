@@ -5,7 +5,6 @@ written atomically."""
 from __future__ import annotations
 
 import csv
-import io
 import math
 from collections import OrderedDict
 from dataclasses import dataclass
@@ -14,8 +13,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from curinav_ros.core.files import atomic_write_bytes
 from curinav_ros.learning.experiments.stats import ci_half_width
+from curinav_ros.viz import draw_map, pyplot, save_figure
 
 GRID_POINTS = 200
 OUTCOME_COLOURS = {"success": "tab:green", "collision": "tab:red", "timeout": "tab:orange"}
@@ -107,38 +106,8 @@ def aggregate(runs: list[RunCurve], key: str, points: int = GRID_POINTS) -> tupl
     return grid, mean, mean, mean, "single run"
 
 
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def draw_map(ax, grid) -> None:
-    """The occupancy grid as a grey image in map coordinates (metres)."""
-    width, height = grid.size_m
-    ox, oy = grid.origin
-    ax.imshow(
-        np.where(grid.occupied, 0.15, 1.0),
-        cmap="gray",
-        vmin=0.0,
-        vmax=1.0,
-        origin="lower",
-        extent=(ox, ox + width, oy, oy + height),
-        interpolation="nearest",
-    )
-
-
-def _save(fig, output: str | Path, dpi: int) -> Path:
-    output = Path(output)
-    fmt = output.suffix.lstrip(".") or "png"
-    buf = io.BytesIO()
-    fig.savefig(buf, format=fmt, dpi=dpi)
-    atomic_write_bytes(output, lambda f: f.write(buf.getvalue()))
-    return output
-
+# Every figure of this file is written through this name (a test can wrap it to keep the figure).
+_save = save_figure
 
 def plot_curves(
     run_dirs: list[str | Path], output: str | Path, dpi: int = 150, columns: tuple[str, ...] = FIG4_COLUMNS
@@ -151,7 +120,7 @@ def plot_curves(
     if not columns:
         raise ValueError("no columns to plot")
     groups = group_runs([read_run(d, columns) for d in run_dirs])
-    plt = _pyplot()
+    plt = pyplot()
     rows = math.ceil(len(columns) / 2)
     fig, axes = plt.subplots(rows, min(2, len(columns)), figsize=(11.0, 4.2 * rows), squeeze=False)
     axes = axes.ravel()
@@ -177,7 +146,6 @@ def plot_curves(
     )
     fig.tight_layout()
     path = _save(fig, output, dpi)
-    plt.close(fig)
     return path
 
 
@@ -205,7 +173,8 @@ def plot_episodes(
     (``goal_distance``, ``max_steps``, ``sensor``; report.evaluation_config)."""
     from curinav_ros.core.maps import load_map
     from curinav_ros.learning.checkpoint import build_models, load_checkpoint
-    from curinav_ros.learning.eval.evaluation import evaluate, map_source, stored_geodesics
+    from curinav_ros.learning.eval.episodes import map_source, stored_geodesics
+    from curinav_ros.learning.eval.evaluation import evaluate
     from curinav_ros.learning.eval.report import evaluation_config, evaluation_episodes, step_cap_text
 
     if episodes < 1:
@@ -217,7 +186,7 @@ def plot_episodes(
     eps = evaluation_episodes(map_name, episodes, sim, goal_distance)
     result = evaluate(model, map_name, eps, sim, record_paths=True, geodesic=stored_geodesics(map_name, eps))
 
-    plt = _pyplot()
+    plt = pyplot()
     grid = load_map(map_source(map_name))
     width, height = grid.size_m
     ox, oy = grid.origin
@@ -258,5 +227,4 @@ def plot_episodes(
     )
     fig.tight_layout()
     out = _save(fig, output, dpi)
-    plt.close(fig)
     return out, counts

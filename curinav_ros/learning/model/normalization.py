@@ -56,7 +56,7 @@ class ZScoreMeasureConfig:
     # 20,000 samples: the std of each input is known to ~0.5 % (1 / sqrt(2 n)).
     samples: int = 20_000
     # Robot i's episode is drawn from seed + i; apart from the evaluation sets'
-    # seeds (evaluation.EVAL_SEED, VALIDATION_SEED).
+    # seeds (eval/episodes.py EVAL_SEED, VALIDATION_SEED).
     seed: int = 424_242
 
 

@@ -32,7 +32,8 @@ from curinav_ros.learning.checkpoint import (
     save_checkpoint,
 )
 from curinav_ros.learning.config import TrainConfig
-from curinav_ros.learning.eval.evaluation import VALIDATION_SEED, evaluate, generate_episodes, merged
+from curinav_ros.learning.eval.episodes import VALIDATION_SEED, generate_episodes
+from curinav_ros.learning.eval.evaluation import evaluate, merged
 from curinav_ros.learning.model.networks import ICM, ActorCritic, initialize
 from curinav_ros.learning.model.specs import model_specs
 from curinav_ros.learning.train.shared_optim import SharedAdam
