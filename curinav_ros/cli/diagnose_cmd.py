@@ -1,4 +1,4 @@
-"""`curinav diagnose`: why a training run stalls, from its checkpoint (learning/diagnostics.py)."""
+"""`curinav diagnose`: why a training run stalls, from its checkpoint (learning/eval/diagnostics.py)."""
 
 from __future__ import annotations
 

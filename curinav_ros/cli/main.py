@@ -56,7 +56,7 @@ def main(argv: list[str] | None = None) -> int:
     # Every command stops promptly on Ctrl-C, kill, `timeout` or a closed terminal,
     # also when the signal reaches its whole process group. What commands write is
     # written atomically (temp file + rename), so nothing is left half-written.
-    # `train` handles the signals itself while its processes run (learning/processes.py).
+    # `train` handles the signals itself while its processes run (curinav_ros/processes.py).
     install_stop_handlers(_raise_interrupted)
     try:
         return int(args.func(args) or 0)

@@ -1,5 +1,5 @@
 """`curinav normalization measure`: the z-score statistics of the policy input on a map
-(learning/normalization.py), for ``network.input_normalization: zscore``."""
+(learning/model/normalization.py), for ``network.input_normalization: zscore``."""
 
 from __future__ import annotations
 

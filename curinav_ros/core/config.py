@@ -135,7 +135,7 @@ class ScannerConfig:
 
 @dataclass(frozen=True)
 class RandomizationConfig:
-    """Sensor and body randomization per episode (issue 7, item 4; SPEC_NOTES.md). Off by
+    """Sensor and body randomization per episode (SPEC_NOTES.md). Off by
     default and for the paper's variants. Each (lo, hi) pair is drawn uniformly per
     robot and episode from the robot's own noise generator (seeded with the robot's
     episode seed, so a worker's runs are a function of its seed)."""

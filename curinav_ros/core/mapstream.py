@@ -39,7 +39,7 @@ from curinav_ros.core.maps import OccupancyMap, load_map
 from curinav_ros.core.sim import PreparedMap, prepare_map
 
 # Generator seeds from here up are reserved for evaluation (the held-out suite,
-# learning/heldout.py): a training spec whose seed range reaches them is refused.
+# learning/eval/heldout.py): a training spec whose seed range reaches them is refused.
 HELDOUT_SEED_MIN = 1_000_000
 
 

@@ -1,4 +1,4 @@
-"""Sensor and body randomization per episode (issue 7, item 4; SPEC_NOTES.md).
+"""Sensor and body randomization per episode (SPEC_NOTES.md).
 
 With ``sim.randomization.enabled`` a ``NavSim`` does not hand its ray casts to
 the policy directly. Each robot's episode draws a scanner (maximum range, range

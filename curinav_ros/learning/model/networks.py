@@ -25,9 +25,9 @@ LstmState = tuple[torch.Tensor, torch.Tensor]
 def step_inference() -> contextlib.AbstractContextManager:
     """The context for one-step forward passes (rollouts, evaluation): without
     autograd, and without oneDNN (mkldnn), whose conv1d costs several times the
-    native kernel on these tiny inputs (`curinav bench train --breakdown`: the
-    rollout forward at B = 8 went from ~90 to ~60 us per robot-step). The
-    batched backward keeps oneDNN, which is faster there."""
+    native kernel on these tiny inputs (`curinav bench train --breakdown` shows
+    the rollout forward; docs/HISTORY.md has the measurement). The batched
+    backward keeps oneDNN, which is faster there."""
     stack = contextlib.ExitStack()
     stack.enter_context(torch.no_grad())
     stack.enter_context(_onednn_off())

@@ -105,7 +105,7 @@ class SharedTraining:
         return self.stop_requested() or not parent_alive()
 
     # Where a worker's gradients go and where its weights come from (ParameterStore):
-    # here the shared-memory models; learning/distributed.py has the RPC one.
+    # here the shared-memory models; learning/train/distributed.py has the RPC one.
     def set_learning_rates(self, config: TrainConfig) -> None:
         """The rates of this process's optimizer copies (their statistics are
         shared): from the schedule over the global env steps and the drop."""
