@@ -1,7 +1,8 @@
 """Print a fingerprint of the learning code's behaviour: on a fixed seed and
 fixed initial weights, the shared models a config builds, one rollout and one
 A3C + ICM update of a worker (its losses, the gradients handed to each shared
-model, the weights after the optimizer steps and the worker's counters), a
+model, the weights after the optimizer steps and the worker's counters; once
+more with a stream of maps and the goal curriculum), a
 greedy evaluation on a fixed episode set and the random-policy checkpoint.
 
 Two runs of the same code print the same text; a change in behaviour changes
@@ -74,9 +75,21 @@ class Recording:
         self.inner.pull(actor_critic, icm)
 
 
-def fingerprint(config_name: str) -> list[str]:
+def fingerprint(config_name: str, streamed: bool = False) -> list[str]:
     config = TrainConfig.from_yaml(ROOT / "config" / "train" / config_name)
     config = replace(config, run=replace(config.run, workers=1, seed=7))
+    if streamed:  # a stream of maps switched every episode, and the goal curriculum
+        run = replace(config.run, maps=("map1", "map2", "map3"), map_switch_episodes=1, map_prefetch=False)
+        task = replace(config.sim.task, goal_distance_min=0.5, goal_distance_max=4.0)
+        config = replace(
+            config,
+            run=run,
+            sim=replace(config.sim, task=task),
+            curriculum=replace(
+                config.curriculum, enabled=True, start_max=1.0, window_episodes=1, success=0.0
+            ),
+        )
+        config_name += " (map stream, curriculum)"
     out = [f"== {config_name}"]
     shared = build_shared(config)
     out.append(f"network_spec: {sorted(shared.actor_critic.spec.to_dict().items())}")
@@ -87,6 +100,8 @@ def fingerprint(config_name: str) -> list[str]:
     np.random.seed(11)
     worker = Worker(0, config, store, seed=12345)
     for it in range(3):
+        if streamed:
+            out.append(f"map {it}: switched={worker.switch_map_if_due()} label={worker.map_label}")
         worker.sync()
         rollout = worker.collect()
         out.append(f"rollout {it}: " + "; ".join(
@@ -103,7 +118,8 @@ def fingerprint(config_name: str) -> list[str]:
         out += state_lines("after.icm", shared.icm)
     counts = shared.counts[0].tolist()
     out.append("counts: " + ", ".join(f"{n}={float(v).hex()}" for n, v in zip(COUNTS, counts, strict=True)
-                                      if not n.startswith("map_")))
+                                      if n not in ("map_switch_s", "map_wait_s")))
+    out.append(f"goal range: {worker.sim.sampler.goal_distance_range}")
     # per-update loss sums (the worker's own record of its losses)
     episodes = generate_episodes(config.run.map, 3, 4242, config.sim)
     result = evaluate(shared.actor_critic, config.run.map, episodes, config.sim)
@@ -126,6 +142,7 @@ def main() -> int:
     lines: list[str] = []
     for name in CONFIGS:
         lines += fingerprint(name)
+    lines += fingerprint("icm_entropy.yaml", streamed=True)
     lines += random_policy()
     sys.stdout.write("\n".join(lines) + "\n")
     return 0

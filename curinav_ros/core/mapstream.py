@@ -1,5 +1,5 @@
 """A stream of training maps: bundled names, map_server YAML paths and floor-plan
-generator specs, drawn deterministically from a seed (issue 7, item 2).
+generator specs, drawn deterministically from a seed.
 
 ``parse_map_list`` reads the list of a run config (``run.maps``); ``MapStream``
 turns (seed, k) into the k-th map of a worker: which entry, and for a
@@ -8,7 +8,8 @@ seeded with (seed, k) alone, so the sequence does not depend on timing.
 ``MapPrefetcher`` builds the next map (generation, walls, laser index, clear
 cells: ``sim.prepare_map``) in a background thread while the current one
 trains, so a switch on the hot path only swaps references and draws new
-episodes (``NavSim.set_map``). The compiled kernels of preparation release
+episodes (``NavSim.set_map``). ``MapRotation`` is one worker's place in its
+stream: which map it trains on and when it moves to the next. The compiled kernels of preparation release
 the GIL; the pure-Python parts interleave with the training thread.
 
 Imports neither rclpy nor torch.
@@ -267,3 +268,53 @@ class MapPrefetcher:
         self.next_index += 1
         self._start(self.next_index)
         return choice, result
+
+
+class MapRotation:
+    """Which map one worker trains on: the first map of its stream of
+    ``entries`` (drawn from its ``seed``), or ``default_map`` alone without a
+    stream; after every ``switch_episodes`` of its episodes, the stream's next
+    map, built in a background thread meanwhile when ``prefetch``."""
+
+    def __init__(
+        self,
+        entries: tuple[MapEntry, ...],
+        seed: int,
+        config: SimConfig,
+        default_map: str,
+        switch_episodes: int,
+        prefetch: bool,
+    ) -> None:
+        self.stream: MapStream | None = None
+        self.prefetch: MapPrefetcher | None = None
+        self.label = default_map
+        self.index = 0  # which map of the stream the worker trains on
+        self.episodes = 0  # episodes ended on it
+        self.switch_episodes = switch_episodes
+        self.first: str | PreparedMap = default_map
+        if entries:
+            self.stream = MapStream(entries, seed, config)
+            self.first = self.stream.build(0)
+            self.label = self.stream.choice(0).label
+            if prefetch:
+                self.prefetch = MapPrefetcher(self.stream, first=1)
+
+    def episodes_ended(self, count: int) -> None:
+        self.episodes += count
+
+    def due(self) -> bool:
+        """Time to move on: a stream, and switch_episodes episodes on this map."""
+        return self.stream is not None and self.episodes >= self.switch_episodes
+
+    def advance(self) -> tuple[PreparedMap, float | None]:
+        """The next map, and the seconds spent waiting for its background build
+        (None without prefetching: it was built here)."""
+        wait0 = self.prefetch.wait_s if self.prefetch is not None else 0.0
+        self.index += 1
+        if self.prefetch is not None:
+            choice, prepared = self.prefetch.take()
+        else:
+            choice, prepared = self.stream.choice(self.index), self.stream.build(self.index)
+        self.label = choice.label
+        self.episodes = 0
+        return prepared, (self.prefetch.wait_s - wait0 if self.prefetch is not None else None)

@@ -19,10 +19,11 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from curinav_ros.core.mapstream import MapPrefetcher, MapStream
-from curinav_ros.core.sim import NavSim, PreparedMap
+from curinav_ros.core.config import TaskConfig
+from curinav_ros.core.mapstream import MapPrefetcher, MapRotation, MapStream
+from curinav_ros.core.sim import NavSim
 from curinav_ros.core.world import FORWARD
-from curinav_ros.learning.config import TrainConfig
+from curinav_ros.learning.config import CurriculumConfig, TrainConfig
 from curinav_ros.learning.model.losses import a3c_loss, icm_loss, intrinsic_reward, n_step_returns
 from curinav_ros.learning.model.networks import ICM, ActorCritic, LstmState, step_inference
 from curinav_ros.processes import ignore_stop_signals, parent_alive
@@ -177,33 +178,67 @@ def _set_lr(optimizer: torch.optim.Optimizer, lr: float) -> None:
         group["lr"] = lr
 
 
+class CountRow:
+    """One worker's row of the shared counters (COUNTS); only that worker adds to it."""
+
+    def __init__(self, row: torch.Tensor) -> None:
+        self.row = row
+
+    def add(self, **amounts: float) -> None:
+        for name, amount in amounts.items():
+            self.row[_C[name]] += amount
+
+
+class GoalCurriculum:
+    """The goal-distance curriculum of one worker: the sampler draws goals in
+    [sim.task.goal_distance_min, upper]; ``upper`` starts at curriculum.start_max
+    and widens by curriculum.step once a window of this worker's episodes reaches
+    curriculum.success, up to goal_distance_max. Disabled, ``upper`` is 0."""
+
+    def __init__(self, config: CurriculumConfig, task: TaskConfig, sim: NavSim) -> None:
+        self.config, self.task, self.sim = config, task, sim
+        self.upper = 0.0
+        self.window = [0, 0]  # episodes ended, reached in the current window
+        if config.enabled:
+            self.upper = min(config.start_max, task.goal_distance_max)
+            sim.sampler.set_goal_distance_range(task.goal_distance_min, self.upper)
+
+    @property
+    def active(self) -> bool:
+        return self.upper > 0.0
+
+    def record(self, ended: int, reached: int) -> bool:
+        """Count ended episodes (``reached`` of them at their goal); True when the
+        range widened."""
+        self.window[0] += ended
+        self.window[1] += reached
+        if self.window[0] < self.config.window_episodes:
+            return False
+        reached_enough = self.window[1] >= self.config.success * self.window[0]
+        widen = reached_enough and self.upper < self.task.goal_distance_max
+        if widen:
+            self.upper = min(self.upper + self.config.step, self.task.goal_distance_max)
+            self.sim.sampler.set_goal_distance_range(self.task.goal_distance_min, self.upper)
+        self.window = [0, 0]
+        return widen
+
+
 class Worker:
+    """Collects rollouts of the shared policy and pushes A3C + ICM updates.
+    Its map (``MapRotation``), goal curriculum (``GoalCurriculum``) and
+    counters (``CountRow``) are kept by small classes of their own."""
+
     def __init__(self, rank: int, config: TrainConfig, shared: ParameterStore, seed: int) -> None:
         self.rank = rank
         self.config = config
         self.shared = shared
-        self.counts = shared.counts[rank]  # this worker's own row
-        # A stream of maps (run.maps), drawn from this worker's seed; else run.map alone.
-        self.maps: MapStream | None = None
-        self.prefetch: MapPrefetcher | None = None
-        self.map_label = config.run.map
-        self.map_index = 0  # which map of the stream this worker trains on
-        self.episodes_on_map = 0
-        first: str | PreparedMap = config.run.map
-        if config.run.maps:
-            self.maps = MapStream(config.run.maps, seed, config.sim)
-            first = self.maps.build(0)
-            self.map_label = self.maps.choice(0).label
-            if config.run.map_prefetch:
-                self.prefetch = MapPrefetcher(self.maps, first=1)
-        self.sim = NavSim(first, config.run.robots_per_worker, config.sim)
-        # The goal-distance curriculum (its upper end; the sampler draws in [min, upper]).
-        self.curriculum_max = 0.0
-        self._window = [0, 0]  # episodes, reached in the current curriculum window
-        if config.curriculum.enabled:
-            task = config.sim.task
-            self.curriculum_max = min(config.curriculum.start_max, task.goal_distance_max)
-            self.sim.sampler.set_goal_distance_range(task.goal_distance_min, self.curriculum_max)
+        self.counts = CountRow(shared.counts[rank])  # this worker's own row
+        run = config.run
+        self.rotation = MapRotation(
+            run.maps, seed, config.sim, run.map, run.map_switch_episodes, run.map_prefetch
+        )
+        self.sim = NavSim(self.rotation.first, run.robots_per_worker, config.sim)
+        self.curriculum = GoalCurriculum(config.curriculum, config.sim.task, self.sim)
         self.beams = config.sim.laser.num_beams
         self.actor_critic = ActorCritic(shared.actor_critic.spec)
         self.icm = ICM(shared.icm.spec) if shared.icm is not None else None
@@ -213,6 +248,35 @@ class Worker:
         self.starts = torch.ones(b)
         # Seconds per phase (PHASES) when profiling (`curinav bench train --breakdown`).
         self.timings: dict[str, float] | None = None
+
+    # Where the parts keep their state (read by tests and benchmarks).
+    @property
+    def maps(self) -> MapStream | None:
+        return self.rotation.stream
+
+    @property
+    def prefetch(self) -> MapPrefetcher | None:
+        return self.rotation.prefetch
+
+    @property
+    def map_label(self) -> str:
+        return self.rotation.label
+
+    @property
+    def map_index(self) -> int:
+        return self.rotation.index
+
+    @property
+    def episodes_on_map(self) -> int:
+        return self.rotation.episodes
+
+    @property
+    def curriculum_max(self) -> float:
+        return self.curriculum.upper
+
+    def _curriculum(self, ended: int, reached: int) -> None:
+        if self.curriculum.record(ended, reached):
+            self.counts.add(curriculum_widenings=1)
 
     @contextmanager
     def _phase(self, name: str) -> Iterator[None]:
@@ -257,15 +321,16 @@ class Worker:
             if done.any():
                 with self._phase("simulator"):
                     self.obs = torch.from_numpy(self.sim.reset_done())
-                row = self.counts
                 ended, reached = int(done.sum()), int(r.info["reached"].sum())
-                self.episodes_on_map += ended
-                if self.curriculum_max > 0.0:
+                self.rotation.episodes_ended(ended)
+                if self.curriculum.active:
                     self._curriculum(ended, reached)
-                row[_C["episodes"]] += ended
-                row[_C["episodes_reached"]] += reached
-                row[_C["episodes_collided"]] += int(r.info["collided"].sum())
-                row[_C["episode_steps"]] += int(r.info["steps"][done].sum())
+                self.counts.add(
+                    episodes=ended,
+                    episodes_reached=reached,
+                    episodes_collided=int(r.info["collided"].sum()),
+                    episode_steps=int(r.info["steps"][done].sum()),
+                )
             else:
                 self.obs = step_obs
             self.starts = torch.from_numpy(done).float()
@@ -286,44 +351,21 @@ class Worker:
             bootstrap=bootstrap,
         )
 
-    def _curriculum(self, ended: int, reached: int) -> None:
-        """Widen the goal range by curriculum.step once a window of this worker's
-        episodes reaches curriculum.success (up to sim.task.goal_distance_max)."""
-        cur, task = self.config.curriculum, self.config.sim.task
-        self._window[0] += ended
-        self._window[1] += reached
-        if self._window[0] < cur.window_episodes:
-            return
-        if self._window[1] >= cur.success * self._window[0] and self.curriculum_max < task.goal_distance_max:
-            self.curriculum_max = min(self.curriculum_max + cur.step, task.goal_distance_max)
-            self.sim.sampler.set_goal_distance_range(task.goal_distance_min, self.curriculum_max)
-            self.counts[_C["curriculum_widenings"]] += 1
-        self._window = [0, 0]
-
     def switch_map_if_due(self) -> bool:
         """Between rollouts: after run.map_switch_episodes episodes on this map, move
         every robot to the stream's next map. The running episodes end there as a
         truncation (the last rollout bootstrapped from V(s_T)), new ones start, and
         the LSTM state is zeroed."""
-        if self.maps is None or self.episodes_on_map < self.config.run.map_switch_episodes:
+        if not self.rotation.due():
             return False
         t0 = time.perf_counter()
-        wait0 = self.prefetch.wait_s if self.prefetch is not None else 0.0
-        self.map_index += 1
-        if self.prefetch is not None:
-            choice, prepared = self.prefetch.take()
-        else:
-            choice, prepared = self.maps.choice(self.map_index), self.maps.build(self.map_index)
+        prepared, waited = self.rotation.advance()
         with self._phase("simulator"):
             self.obs = torch.from_numpy(self.sim.set_map(prepared))
-        self.map_label = choice.label
-        self.episodes_on_map = 0
         self.starts = torch.ones(self.sim.num_robots)
-        row = self.counts
-        row[_C["map_switches"]] += 1
-        row[_C["map_switch_s"]] += time.perf_counter() - t0
-        if self.prefetch is not None:
-            row[_C["map_wait_s"]] += self.prefetch.wait_s - wait0
+        self.counts.add(map_switches=1, map_switch_s=time.perf_counter() - t0)
+        if waited is not None:
+            self.counts.add(map_wait_s=waited)
         return True
 
     def update(self, ro: Rollout) -> None:
@@ -360,20 +402,23 @@ class Worker:
             self._backward(loss.total, self.actor_critic, a3c.grad_clip)
         with self._phase("optimizer"):
             self._step(self.actor_critic, "actor_critic")
-        row = self.counts
-        row[_C["env_steps"]] += t * b
-        row[_C["updates"]] += 1
-        row[_C["entropy_sum"]] += float(loss.entropy.detach()) * b
-        row[_C["entropy_steps"]] += t * b
-        row[_C["turns"]] += int((ro.actions != FORWARD).sum())
-        row[_C["policy_loss_sum"]] += float(loss.policy.detach())
-        row[_C["value_loss_sum"]] += float(loss.value.detach())
+        self.counts.add(
+            env_steps=t * b,
+            updates=1,
+            entropy_sum=float(loss.entropy.detach()) * b,
+            entropy_steps=t * b,
+            turns=int((ro.actions != FORWARD).sum()),
+            policy_loss_sum=float(loss.policy.detach()),
+            value_loss_sum=float(loss.value.detach()),
+        )
         if self.icm is not None:
-            row[_C["intrinsic_sum"]] += float(r_i.sum())
-            row[_C["intrinsic_steps"]] += t * b
-            row[_C["intrinsic_clipped"]] += int((r_i >= icm_cfg.lambda_i * icm_cfg.intrinsic_clip).sum())
-            row[_C["icm_inverse_loss_sum"]] += float(loss_icm.inverse.detach())
-            row[_C["icm_forward_loss_sum"]] += float(loss_icm.forward.detach())
+            self.counts.add(
+                intrinsic_sum=float(r_i.sum()),
+                intrinsic_steps=t * b,
+                intrinsic_clipped=int((r_i >= icm_cfg.lambda_i * icm_cfg.intrinsic_clip).sum()),
+                icm_inverse_loss_sum=float(loss_icm.inverse.detach()),
+                icm_forward_loss_sum=float(loss_icm.forward.detach()),
+            )
 
     def _apply(self, loss: torch.Tensor, local: torch.nn.Module, part: str, clip: float | None) -> None:
         """Backprop on the local copy, hand its gradients to the shared model, step."""
