@@ -13,9 +13,9 @@ spec. ``learning/config.py`` validates ``network.init`` against
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
-from typing import TYPE_CHECKING, Any, TypeVar
+from typing import Any, Protocol, TypeVar
 
-from curinav_ros.core.config import build_dataclass
+from curinav_ros.core.config import SimConfig, build_dataclass
 from curinav_ros.core.observation import GOAL_FEATURES
 from curinav_ros.core.world import NUM_ACTIONS
 from curinav_ros.learning.model.normalization import (
@@ -25,9 +25,6 @@ from curinav_ros.learning.model.normalization import (
     parse_float_tuple,
     zscore_stats_for,
 )
-
-if TYPE_CHECKING:
-    from curinav_ros.learning.config import TrainConfig
 
 # Weight initializations of the actor-critic (NetworkConfig.init):
 #   "torch": PyTorch's layer defaults;
@@ -101,7 +98,16 @@ class IcmSpec:
 Spec = TypeVar("Spec", NetworkSpec, IcmSpec)
 
 
-def model_specs(config: TrainConfig) -> tuple[NetworkSpec, IcmSpec | None]:
+class ModelConfig(Protocol):
+    """What ``model_specs`` reads of a training config (``learning/config.py``'s
+    TrainConfig, which imports this file: so named here by its shape)."""
+
+    network: Any  # NetworkConfig: use_lstm, laser_gain, feature_norm, input_normalization, zscore_stats
+    icm: Any  # IcmConfig: enabled
+    sim: SimConfig
+
+
+def model_specs(config: ModelConfig) -> tuple[NetworkSpec, IcmSpec | None]:
     """The actor-critic's and (with icm.enabled) the ICM's spec of a training
     config. The z-score statistics (network.input_normalization: zscore) are read
     once and go into both specs, so every model built from them, and every
