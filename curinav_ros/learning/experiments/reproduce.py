@@ -126,7 +126,7 @@ class Campaign:
             if done >= self.budget_env_steps:
                 return 0  # trained to the budget; only the publishing was cut short
             self.say(f"{run_dir.name}: resuming at {int(done):,} env steps")
-            trainer = Trainer(TrainConfig(), run_dir, resume=True, total_env_steps=self.budget_env_steps)
+            trainer = Trainer.resume(run_dir, total_env_steps=self.budget_env_steps)
         else:
             self.say(f"{run_dir.name}: training {self.budget_env_steps:,} env steps")
             config = variant_config(variant, self.base, seed, self.budget_env_steps)

@@ -185,7 +185,7 @@ class Trainer:
 
     def __init__(
         self,
-        config: TrainConfig,
+        config: TrainConfig | None,
         out_dir: Path,
         resume: bool = False,
         total_env_steps: int | None = None,
@@ -193,8 +193,9 @@ class Trainer:
         workers: int | None = None,
         overwrite: bool = False,
     ) -> None:
-        """A new run of ``config``, or with ``resume`` the run saved in ``out_dir``
-        (its own config; ``total_env_steps`` may extend its budget). ``on_best``
+        """A new run of ``config`` in ``out_dir`` (``Trainer.resume`` continues a
+        saved one; ``resume=True`` here does the same, ``config`` then unused).
+        ``total_env_steps`` overrides run.total_env_steps. ``on_best``
         is called with the path of every new best.pt and its progress row;
         returning True ends the run (`curinav bench solve` tests each one).
         ``workers`` overrides run.workers, also of a resumed run (the distributed
@@ -219,15 +220,11 @@ class Trainer:
             "curriculum_max": 0.0,  # the goal-range curriculum's mean upper end (m); 0: not begun
         }
         self.best_success = -1.0
-        saved = None
-        if resume:
-            path = self.out / CHECKPOINT
-            if not path.is_file():
-                raise TrainingError(f"--resume: no checkpoint at {path}")
-            saved = load_checkpoint(path)
+        saved = self._read_saved() if resume else None
+        if saved is not None:
             config = saved["train_config_obj"]
-            self.counters.update({k: v for k, v in saved["counters"].items() if k in self.counters})
-            self.best_success = float(saved["counters"].get("best_success", -1.0))
+        elif config is None:
+            raise TrainingError("a new run needs a config (Trainer.resume continues a saved one)")
         if total_env_steps is not None:
             config = replace(config, run=replace(config.run, total_env_steps=int(total_env_steps)))
         if workers is not None:
@@ -245,24 +242,54 @@ class Trainer:
             self.counters["curriculum_max"] = self.curriculum_start
         self.shared = build_shared(config)
         if saved is not None:
-            built = self.shared.actor_critic.spec.to_dict()
-            changed = [k for k, v in saved["network_spec"].to_dict().items() if built.get(k) != v]
-            if changed:  # e.g. the z-score statistics file changed since the run started
-                raise TrainingError(
-                    f"--resume: {path} holds another network than its config builds now; "
-                    f"differing: {', '.join(changed)}"
-                )
-            actor_critic, icm = build_models(saved)
-            self.shared.actor_critic.load_state_dict(actor_critic.state_dict())
-            if self.shared.icm is not None and icm is not None:
-                self.shared.icm.load_state_dict(icm.state_dict())
-            if saved.get("optim_actor_critic"):
-                self.shared.optim_ac.load_shared_state(saved["optim_actor_critic"])
-            if self.shared.optim_icm is not None and saved.get("optim_icm"):
-                self.shared.optim_icm.load_shared_state(saved["optim_icm"])
+            self._restore(saved)
         self.shared.set_carried(**{k: self.counters[k] for k in ("env_steps", "updates", "episodes")})
         self.shared.lr_scale[0] = float(self.counters["lr_scale"])
         self._seen = self.shared.totals()  # the per-row statistics are deltas since this
+
+    @classmethod
+    def resume(
+        cls,
+        out_dir: Path,
+        total_env_steps: int | None = None,
+        on_best: Callable[[Path, dict[str, float]], bool] | None = None,
+        workers: int | None = None,
+    ) -> Trainer:
+        """The run saved in ``out_dir``, ready to go on (``run()``): its own
+        config, weights, optimizer statistics, counters and curriculum;
+        ``total_env_steps`` may extend its budget."""
+        return cls(
+            None, out_dir, resume=True, total_env_steps=total_env_steps, on_best=on_best, workers=workers
+        )
+
+    def _read_saved(self) -> dict:
+        """The checkpoint of the run in self.out, its counters taken over."""
+        path = self.out / CHECKPOINT
+        if not path.is_file():
+            raise TrainingError(f"--resume: no checkpoint at {path}")
+        saved = load_checkpoint(path)
+        self.counters.update({k: v for k, v in saved["counters"].items() if k in self.counters})
+        self.best_success = float(saved["counters"].get("best_success", -1.0))
+        return saved
+
+    def _restore(self, saved: dict) -> None:
+        """The saved weights and optimizer statistics into the shared models,
+        which must be the network the run's config builds now."""
+        built = self.shared.actor_critic.spec.to_dict()
+        changed = [k for k, v in saved["network_spec"].to_dict().items() if built.get(k) != v]
+        if changed:  # e.g. the z-score statistics file changed since the run started
+            raise TrainingError(
+                f"--resume: {self.out / CHECKPOINT} holds another network than its config builds now; "
+                f"differing: {', '.join(changed)}"
+            )
+        actor_critic, icm = build_models(saved)
+        self.shared.actor_critic.load_state_dict(actor_critic.state_dict())
+        if self.shared.icm is not None and icm is not None:
+            self.shared.icm.load_state_dict(icm.state_dict())
+        if saved.get("optim_actor_critic"):
+            self.shared.optim_ac.load_shared_state(saved["optim_actor_critic"])
+        if self.shared.optim_icm is not None and saved.get("optim_icm"):
+            self.shared.optim_icm.load_shared_state(saved["optim_icm"])
 
     # -- files -----------------------------------------------------------------
     def _claim_run_dir(self, overwrite: bool) -> None:
@@ -537,7 +564,8 @@ def train(
     progress: bool = True,
     overwrite: bool = False,
 ) -> int:
-    trainer = Trainer(
-        config, Path(out_dir), resume=resume, total_env_steps=total_env_steps, overwrite=overwrite
-    )
+    if resume:
+        trainer = Trainer.resume(Path(out_dir), total_env_steps=total_env_steps)
+    else:
+        trainer = Trainer(config, Path(out_dir), total_env_steps=total_env_steps, overwrite=overwrite)
     return trainer.run(progress=progress)
