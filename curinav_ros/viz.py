@@ -47,6 +47,17 @@ def draw_map(ax: Any, grid: Any, unknown_shade: float | None = None) -> None:
     )
 
 
+def frame_map(ax: Any, grid: Any) -> None:
+    """The axes at the map's extent, with equal aspect and in metres."""
+    width, height = grid.size_m
+    ox, oy = grid.origin
+    ax.set_xlim(ox, ox + width)
+    ax.set_ylim(oy, oy + height)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+
+
 def save_figure(fig: Any, output: str | Path, dpi: float | str = "figure") -> Path:
     """Write ``fig`` atomically to ``output`` (format from its suffix, PNG without
     one), close it, and return the path."""

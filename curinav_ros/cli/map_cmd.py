@@ -11,7 +11,7 @@ import numpy as np
 from curinav_ros.core import EpisodeSampler, OccupancyMap, SimConfig, load_map
 from curinav_ros.core.floorplan import FAMILIES, generate_plan, parse_size
 from curinav_ros.core.maps import save_map
-from curinav_ros.viz import draw_map, pyplot, save_figure
+from curinav_ros.viz import draw_map, frame_map, pyplot, save_figure
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -202,11 +202,7 @@ def _draw_panel(
             ax.add_patch(Circle((ep.goal_x, ep.goal_y), config.task.goal_radius, color=c, alpha=0.25))
             ax.plot([ep.goal_x], [ep.goal_y], marker="*", color=c, ms=9)
             ax.plot([ep.x, ep.goal_x], [ep.y, ep.goal_y], color=c, lw=0.6, ls=":")
-    ax.set_xlim(ox, ox + width)
-    ax.set_ylim(oy, oy + height)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
+    frame_map(ax, grid)
     title = f"{grid.name}: {width:.2f} m x {height:.2f} m, {grid.resolution:g} m/cell"
     if pairs:
         title += f"\n{pairs} sampled start (arrow) / goal (star, {config.task.goal_radius:g} m radius) pairs"

@@ -14,7 +14,7 @@ import numpy as np
 import yaml
 
 from curinav_ros.learning.experiments.stats import ci_half_width
-from curinav_ros.viz import draw_map, pyplot, save_figure
+from curinav_ros.viz import draw_map, frame_map, pyplot, save_figure
 
 GRID_POINTS = 200
 OUTCOME_COLOURS = {"success": "tab:green", "collision": "tab:red", "timeout": "tab:orange"}
@@ -227,11 +227,7 @@ def plot_episodes(
         plt.Line2D([], [], ls=":", color="grey", label="start–goal pair"),
     ]
     ax.legend(handles=handles, fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
-    ax.set_xlim(ox, ox + width)
-    ax.set_ylim(oy, oy + height)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
+    frame_map(ax, grid)
     cap = step_cap_text(sim.task.max_steps_eval, sim.task.step_cap_per_geodesic)
     goals = "" if goal_distance is None else f", goals {goal_distance[0]:g}-{goal_distance[1]:g} m"
     ax.set_title(
