@@ -79,7 +79,10 @@ class _MovedFinder(importlib.abc.MetaPathFinder):
         new = MOVED.get(fullname)
         if new is None:
             return None
-        return importlib.machinery.ModuleSpec(fullname, _Alias(fullname, new))
+        # The new module's file as origin: `python -m OLD` takes sys.argv[0] and __file__ from it.
+        target = importlib.util.find_spec(new)
+        origin = target.origin if target is not None else None
+        return importlib.machinery.ModuleSpec(fullname, _Alias(fullname, new), origin=origin)
 
 
 def install() -> None:

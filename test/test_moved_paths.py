@@ -57,11 +57,18 @@ def test_public_names_stay_without_a_warning() -> None:
     assert Policy.__module__ == "curinav_ros.learning.policy"
 
 
-def test_python_dash_m_on_an_old_path_runs_the_new_module() -> None:
+@pytest.mark.parametrize(
+    "old,new,option",
+    [
+        ("curinav_ros.demo", "curinav_ros.ros.demo", "--episodes"),
+        ("curinav_ros.learning.torchrun", "curinav_ros.learning.train.torchrun", "--local-addr"),
+    ],
+)
+def test_python_dash_m_on_an_old_path_runs_the_new_module(old: str, new: str, option: str) -> None:
     res = subprocess.run(
-        [sys.executable, "-W", "always::DeprecationWarning", "-m", "curinav_ros.demo", "--help"],
+        [sys.executable, "-W", "always::DeprecationWarning", "-m", old, "--help"],
         capture_output=True, text=True, timeout=120,
     )
     assert res.returncode == 0, res.stderr
-    assert "--episodes" in res.stdout
-    assert "curinav_ros.demo moved to curinav_ros.ros.demo" in res.stderr
+    assert option in res.stdout
+    assert f"{old} moved to {new}" in res.stderr
