@@ -1,11 +1,79 @@
-"""Shared test helpers: hand-built map_server maps written into ``tmp_path``."""
+"""Shared test helpers: hand-built map_server maps written into ``tmp_path``; the run's DDS domains.
+
+Every run has DDS domains of its own: ``CURINAV_TEST_DOMAIN=N`` gives it N and N + 1;
+unset (or empty), a free pair is picked per run (none of its ports bound on this host, its
+lock files not held by another run; ``curinav_ros.ros.domains``). ``ROS_DOMAIN_ID`` is set
+to the first for everything the run starts, whatever the caller's shell had.
+"""
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
 import pytest
+
+from curinav_ros.ros.domains import DomainError, lease_domains
+
+DOMAIN_COUNT = 2  # the shared one (nodes in processes) and one for nodes that are never spun
+_LEASE = None
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    global _LEASE
+    wanted = os.environ.get("CURINAV_TEST_DOMAIN", "").strip()
+    if not wanted.isdigit() and wanted:
+        raise pytest.UsageError(f"CURINAV_TEST_DOMAIN={wanted!r} is not a domain id (0..101)")
+    try:
+        _LEASE = lease_domains(DOMAIN_COUNT, first=int(wanted) if wanted else None)
+    except DomainError as exc:
+        raise pytest.UsageError(f"CURINAV_TEST_DOMAIN: {exc}") from None
+    os.environ["ROS_DOMAIN_ID"] = str(_LEASE.domains[0])
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    warm_numba_cache()
+
+
+CACHED_KERNELS = ("laser", "mapcheck", "observation", "task", "walls", "world")  # @njit(cache=True)
+
+
+def warm_numba_cache() -> None:
+    """Compile every cached numba kernel once, here, when their cache files are missing (a
+    fresh clone): otherwise the first tests that start processes (trainer workers, nodes)
+    compile them at the same moment and race to write the same cache files."""
+    import curinav_ros.core
+
+    cache = Path(curinav_ros.core.__file__).parent / "__pycache__"
+    have = {p.name.split(".")[0] for p in cache.glob("*.nbi")} if cache.is_dir() else set()
+    if have >= set(CACHED_KERNELS):
+        return
+    from curinav_ros.core import EpisodeSampler, NavSim, RobotConfig, TaskConfig, load_map
+    from curinav_ros.core.mapcheck import distance_sq
+    from curinav_ros.core.scan_adapter import ScanAdapter
+
+    grid = load_map("map1")
+    sim = NavSim("map1", 2)
+    rng = np.random.default_rng(0)
+    sim.reset(seed=0)
+    sim.step(np.zeros(2, dtype=np.int64))
+    sampler = EpisodeSampler(grid, RobotConfig(), TaskConfig())
+    e = sampler.sample(rng)
+    sampler.geodesic_distance(e.x, e.y, e.goal_x, e.goal_y)
+    sampler.geodesic_distance(0.5, 0.5, 4.5, 3.0)
+    sampler.set_goal_distance_range(1.0, 3.0)
+    sampler.sample(rng)
+    distance_sq(grid.occupied)
+    ScanAdapter(sim.config.laser).adapt(np.full(360, 2.0), -np.pi, np.pi - np.pi / 180, np.pi / 180, 0.1, 8.0)
+
+
+def pytest_report_header(config: pytest.Config) -> str:
+    return f"ROS domains of this run: {_LEASE.domains if _LEASE else '-'} (CURINAV_TEST_DOMAIN)"
+
+
+def ros_domain(index: int = 0) -> int:
+    """The run's ``index``-th DDS domain (0: the shared one; 1: for in-process nodes never spun)."""
+    assert _LEASE is not None, "ros_domain() before pytest_configure"
+    return _LEASE.domains[index]
 
 
 def write_map(

@@ -3,6 +3,7 @@ executables, parameters and options that exist."""
 
 from __future__ import annotations
 
+import importlib
 import re
 import shlex
 import subprocess
@@ -12,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from conftest import ros_domain
 
 from curinav_ros import demo
 from curinav_ros.cli.main import main
@@ -21,7 +23,7 @@ from curinav_ros.ros.harness import ros_env
 from curinav_ros.ros.replay import replay_bag
 
 REPO = Path(__file__).resolve().parent.parent
-DOMAIN_ID = 58
+DOMAIN_ID = ros_domain()  # the run's own (conftest)
 NODES = {"sim_node": sim_node.PARAMS, "policy_node": policy_node.PARAMS}
 COMMON = {"use_sim_time"}  # declared by rclpy on every node
 
@@ -153,7 +155,13 @@ def test_launch_file_names_existing_executables_and_parameters(monkeypatch: pyte
     assert args.monitor_only and (args.map, args.episodes, args.out) == ("map1", 20, "demo_trajectories.png")
     (handler,) = [e for e in entities if kind(e) == "RegisterEventHandler"]
     assert handler.args[0].kwargs["target_action"] is monitor  # the launch ends with the recorder
-    # the executables exist: entry points of the package
-    setup = (REPO / "setup.py").read_text()
-    for exe in ("sim_node", "policy_node"):
-        assert f'"{exe}": "curinav_ros.ros.{exe}:main"' in setup
+    # the executables exist: console scripts of the installed distribution, each one the
+    # node's main (test_colcon runs them through ros2 run's lookup)
+    from importlib.metadata import entry_points
+
+    mine = [e for e in entry_points(group="console_scripts") if e.dist and e.dist.name == "curinav_ros"]
+    scripts = {e.name: e for e in mine}
+    for node in nodes:
+        exe = node.kwargs["executable"]
+        assert scripts[exe].value == f"curinav_ros.ros.{exe}:main", exe
+        assert scripts[exe].load() is importlib.import_module(f"curinav_ros.ros.{exe}").main

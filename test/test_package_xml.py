@@ -1,6 +1,6 @@
 """package.xml's rosdep keys: the tags equal the record of keys checked against rosdistro (the
 comment above them), none of the keys that do not resolve, every setup.py requirement either
-behind a key or in the README's pip line. With CURINAV_ROSDISTRO set to a checkout of
+behind a key or in the pip line of docs/installation.md. With CURINAV_ROSDISTRO set to a checkout of
 ros/rosdistro, each key is also looked up there."""
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ KEY_OF = {
     "numba": "python3-numba",
     "gymnasium": "python3-gymnasium-pip",
 }
-PIP_ONLY = {"torch", "pymunk", "rosbags"}  # no usable key: the README's pip line
+PIP_ONLY = {"torch", "pymunk", "rosbags"}  # no usable key: the pip line of docs/installation.md
 
 
 def package_keys() -> list[str]:
@@ -76,9 +76,9 @@ def test_no_key_that_does_not_resolve() -> None:
     assert "python3-pytorch-pip" not in keys and "python3-torch" not in keys
 
 
-def test_every_setup_requirement_is_behind_a_key_or_in_the_readme_pip_line() -> None:
+def test_every_setup_requirement_is_behind_a_key_or_in_the_install_page_pip_line() -> None:
     keys = set(package_keys())
-    readme = (REPO / "README.md").read_text()
+    readme = (REPO / "docs" / "installation.md").read_text()
     pip_lines = [ln for ln in readme.splitlines() if re.match(r"\s*(sudo )?(python3 -m )?pip3? install", ln)]
     rosdep_pip = [ln for ln in pip_lines if "torch==2.13.0" in ln]
     assert len(rosdep_pip) == 1, pip_lines  # one pip line for what rosdep cannot install
@@ -102,3 +102,43 @@ def test_every_key_is_in_rosdistro() -> None:
         assert in_jazzy or re.search(rf"^{re.escape(key)}:", rules, re.M), key
     for key in NOT_KEYS:
         assert not re.search(rf"^{re.escape(key)}:", rules, re.M), key
+
+
+# A third-party module the package imports -> the rosdep key that provides it ("pip": the
+# README's pip line, no usable key; "optional": imported only where present, with a fallback).
+KEY_OF_MODULE = {
+    "numpy": "python3-numpy", "yaml": "python3-yaml", "matplotlib": "python3-matplotlib",
+    "numba": "python3-numba", "gymnasium": "python3-gymnasium-pip", "tf2_ros": "tf2_ros_py",
+    "torch": "pip", "pymunk": "pip", "rosbags": "pip",
+    "PIL": "optional",  # maps.read_image: non-PGM images only (matplotlib depends on Pillow)
+    "builtin_interfaces": "optional", "rcl_interfaces": "optional",  # come with rclpy
+}  # fmt: skip
+
+
+def imported_modules() -> set[str]:
+    """Top-level names of every module curinav_ros/ and launch/ import, without the standard
+    library and the package itself (read from the code, not from package.xml)."""
+    import sys
+
+    found: set[str] = set()
+    for path in [*(REPO / "curinav_ros").rglob("*.py"), *(REPO / "launch").glob("*.py")]:
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Import):
+                found |= {a.name.split(".")[0] for a in node.names}
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                found.add(node.module.split(".")[0])
+    return {m for m in found if m not in sys.stdlib_module_names and m != "curinav_ros"}
+
+
+def test_every_imported_module_has_its_key() -> None:
+    """The code's imports against package.xml: a ROS package it imports is an exec_depend of
+    that name, a Python one is behind its key (or in the README's pip line)."""
+    keys = set(package_keys())
+    modules = imported_modules()
+    assert {"rclpy", "numpy", "torch", "sensor_msgs", "launch_ros"} <= modules, modules  # the scan works
+    for module in sorted(modules):
+        key = KEY_OF_MODULE.get(module, module)  # a ROS package: its own name
+        if key == "pip":
+            assert module in PIP_ONLY, module
+        elif key != "optional":
+            assert key in keys, f"curinav_ros imports {module}, but package.xml has no <exec_depend>{key}"

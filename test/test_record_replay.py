@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import ros_domain
 from geometry_msgs.msg import PoseStamped
 from visualization_msgs.msg import Marker, MarkerArray
 
@@ -27,7 +28,7 @@ from curinav_ros.ros.bag import BagError, BagRecorder, bag_topics, read_messages
 from curinav_ros.ros.harness import Listener, NodeProcess
 from curinav_ros.ros.replay import command_class, replay_bag
 
-DOMAIN_ID = 57
+DOMAIN_ID = ros_domain()  # the run's own (conftest)
 CFG = SimConfig()
 RATE = 10.0
 GOAL = (2.0, 1.0)
@@ -95,7 +96,9 @@ def test_sim_node_records_a_bag_and_publishes_markers(tmp_path: Path) -> None:
             assert lis.spin_until(lambda n=n: len(markers) > n, 20.0), proc.log()
         path = markers[-1].markers[3].points
         assert len(path) == 3  # start + 2 steps
-        assert math.hypot(path[2].x - path[0].x, path[2].y - path[0].y) <= 2 * CFG.robot.forward_step + 1e-6
+        # each forward command moved the robot one forward step (the episode goes on: no collision)
+        for a, b in zip(path[:-1], path[1:], strict=True):
+            assert math.hypot(b.x - a.x, b.y - a.y) == pytest.approx(CFG.robot.forward_step, abs=1e-6)
         assert (markers[-1].markers[0].pose.position.x, markers[-1].markers[0].pose.position.y) == (
             pytest.approx((path[2].x, path[2].y))
         )
@@ -119,6 +122,12 @@ def test_sim_node_records_a_bag_and_publishes_markers(tmp_path: Path) -> None:
     msgs = list(read_messages(bag))
     times = [ns for _, ns, _ in msgs]
     assert times == sorted(set(times))  # strictly increasing
+    # log times are the messages' stamps (simulated time in lockstep), nudged by a few ns at most
+    # to keep a state and its command in order
+    stamped = [(ns, msg.header.stamp) for _, ns, msg in msgs if hasattr(msg, "header")]
+    assert len(stamped) >= 8
+    for ns, stamp in stamped:
+        assert 0 <= ns - (stamp.sec * 1_000_000_000 + stamp.nanosec) <= 10, (ns, stamp)
     names = [t.rsplit("/", 1)[1] for t, _, _ in msgs]
     assert names[0] == "map" and names.count("cmd_vel") == 3 and names.count("episode") == 1
     # each command comes right after a scan (the state it answered)
@@ -142,7 +151,7 @@ def test_policy_state_is_the_probabilities_and_value_of_each_choice(model: Path)
             self.sent.append(msg)
 
     context = rclpy.Context()
-    rclpy.init(context=context, domain_id=DOMAIN_ID)
+    rclpy.init(context=context, domain_id=ros_domain(1))  # never spun: a domain of its own
     overrides = [Parameter("model", value=str(model)), Parameter("trigger", value="scan")]
     node = PolicyNode(context=context, parameter_overrides=overrides)
     try:
@@ -165,11 +174,15 @@ def test_policy_state_is_the_probabilities_and_value_of_each_choice(model: Path)
 
 
 # -- replay of a "real robot" bag -----------------------------------------------------
-def write_robot_bag(path: Path, storage: str, model: Path, n: int = 12) -> list[str]:
+def write_robot_bag(
+    path: Path, storage: str, model: Path, n: int = 12, differ: tuple[int, ...] = (3, 7),
+    goal_frame: str | None = None,
+) -> list[str]:
     """A 360-beam 360-degree scanner on /base_scan, odometry on /wheel/odom, TwistStamped on
     /cmd_vel, no goal topic, written by rosbags' Writer and serialiser. The recorded commands are
     the policy's own choice (computed here directly) except at scans 3 and 7. Returns the
-    policy's actions."""
+    policy's actions. ``differ``: the scans whose recorded command is not the policy's;
+    ``goal_frame``: also a /goal_pose (GOAL) in that frame, before the first scan."""
     from rosbags.rosbag2 import StoragePlugin, Writer
     from rosbags.typesys import Stores, get_typestore
 
@@ -199,6 +212,13 @@ def write_robot_bag(path: Path, storage: str, model: Path, n: int = 12) -> list[
         c_scan = w.add_connection("/base_scan", "sensor_msgs/msg/LaserScan", typestore=ts)
         c_odom = w.add_connection("/wheel/odom", "nav_msgs/msg/Odometry", typestore=ts)
         c_cmd = w.add_connection("/cmd_vel", "geometry_msgs/msg/TwistStamped", typestore=ts)
+        if goal_frame is not None:
+            c_goal = w.add_connection("/goal_pose", "geometry_msgs/msg/PoseStamped", typestore=ts)
+            goal_msg = T["geometry_msgs/msg/PoseStamped"](
+                header=Header(stamp=Time(sec=99, nanosec=0), frame_id=goal_frame),
+                pose=Pose(position=Point(x=GOAL[0], y=GOAL[1], z=0.0), orientation=Quat(x=0, y=0, z=0, w=1)),
+            )
+            w.write(c_goal, 99_000_000_000, ts.serialize_cdr(goal_msg, "geometry_msgs/msg/PoseStamped"))
         for k in range(n):
             t = 100.0 + k / RATE
             ns = int(round(t * 1e9))
@@ -233,7 +253,7 @@ def write_robot_bag(path: Path, storage: str, model: Path, n: int = 12) -> list[
             obs = make_observation(adapted.ranges, pose, np.asarray(GOAL), laser.max_range, encoding=encoding)
             action = ("forward", "left", "right")[policy.act(obs)]
             actions.append(action)
-            sent = action if k not in (3, 7) else ("left" if action != "left" else "right")
+            sent = action if k not in differ else ("left" if action != "left" else "right")
             v, om = velocity[sent]
             cmd = T["geometry_msgs/msg/TwistStamped"](
                 header=Header(stamp=stamp, frame_id="base_footprint"),
@@ -302,7 +322,7 @@ def test_replay_prints_the_summary_without_policy_nodes_info_lines_unless_verbos
 def test_rviz_config_shows_what_the_nodes_publish_and_has_the_goal_tool() -> None:
     """rviz/curinav.rviz: map, scan, markers and goal displays on the nodes' topics with QoS that
     matches their publishers, the fixed frame sim_node's odom frame, and the 2D Goal Pose tool on
-    the goal topic the nodes read (volatile, as their live goal readers); installed by setup.py."""
+    the goal topic the nodes read (volatile, as their live goal readers)."""
     import yaml
 
     from curinav_ros.ros import sim_node
@@ -324,4 +344,92 @@ def test_rviz_config_shows_what_the_nodes_publish_and_has_the_goal_tool() -> Non
     (goal_tool,) = [t for t in manager["Tools"] if t["Class"] == "rviz_default_plugins/SetGoal"]
     assert goal_tool["Topic"]["Value"] == "/goal_pose"
     assert goal_tool["Topic"]["Durability Policy"] == "Volatile"
-    assert 'glob("rviz/*.rviz")' in (repo / "setup.py").read_text()
+    # installed: test_colcon checks the share/ of a colcon build and of a wheel (check_share)
+
+
+# -- the replay's DDS participant -------------------------------------------------------
+def _graph_seen_during_replay(bag: Path, model: Path, monkeypatch: pytest.MonkeyPatch, **kw) -> tuple:
+    """The node names a listener on this run's domain (standing in for a live robot's graph)
+    discovers while the replay runs, and the replay's result."""
+    from curinav_ros.ros.policy_node import PolicyNode
+
+    lis = Listener("live_robot_graph", DOMAIN_ID)
+    seen: set[str] = set()
+    real = PolicyNode._on_scan
+
+    def on_scan(self, msg):  # the first scan: look at the graph for a while, mid-replay
+        if not seen:
+            lis.spin_until(lambda: "policy_node" in lis.node.get_node_names(), 3.0)
+            seen.update(lis.node.get_node_names() + ["(looked)"])
+        return real(self, msg)
+
+    monkeypatch.setattr(PolicyNode, "_on_scan", on_scan)
+    try:
+        result = replay_bag(bag, model=str(model), scan_topic="/base_scan", odom_topic="/wheel/odom",
+                            goal=GOAL, **kw)
+    finally:
+        lis.close()
+    return seen, result
+
+
+def test_replay_joins_no_graph_unless_asked(tmp_path: Path, model: Path, monkeypatch) -> None:
+    """By default the replay's node is on a private domain with discovery off: a graph on
+    $ROS_DOMAIN_ID does not see it; with domain=that domain it does (the check can fail)."""
+    import os
+
+    bag = tmp_path / "robot"
+    write_robot_bag(bag, "mcap", model, n=3)
+    seen, result = _graph_seen_during_replay(bag, model, monkeypatch)
+    assert "(looked)" in seen and "policy_node" not in seen, seen
+    assert result.discovery == "OFF" and result.domain not in (0, DOMAIN_ID), result.domain
+    assert str(result.domain) != os.environ.get("ROS_DOMAIN_ID")
+    seen, result = _graph_seen_during_replay(bag, model, monkeypatch, domain=DOMAIN_ID)
+    assert "policy_node" in seen, seen
+    assert (result.domain, result.discovery) == (DOMAIN_ID, "LOCALHOST")
+    with pytest.raises(BagError, match="outside 0..101"):
+        replay_bag(bag, model=str(model), scan_topic="/base_scan", odom_topic="/wheel/odom", goal=GOAL,
+                   domain=102)
+
+
+def test_replay_refuses_a_goal_in_another_frame(tmp_path: Path, model: Path) -> None:
+    """A bag goal in frame map: refused (no TF offline), so no goal and no driving command; the
+    same goal in odom is taken and the policy drives on every scan."""
+    kw = {"model": str(model), "scan_topic": "/base_scan", "odom_topic": "/wheel/odom"}
+    write_robot_bag(tmp_path / "in_map", "mcap", model, n=4, goal_frame="map")
+    refused = replay_bag(tmp_path / "in_map", **kw)
+    assert refused.goals == [] and refused.topics["goal"] == "/goal_pose"
+    assert all(d.action == "stop" and d.reason for d in refused.decisions)  # no goal: no driving
+    write_robot_bag(tmp_path / "in_odom", "mcap", model, n=4, goal_frame="odom")
+    taken = replay_bag(tmp_path / "in_odom", **kw)
+    assert taken.goals == [GOAL] and len(taken.decisions) == 4
+    assert all(d.reason == "" and d.action != "stop" for d in taken.decisions)
+
+
+def red_pixels(png: Path) -> int:
+    """Pixels of the plot in the colour of its disagreement marks (tab:red)."""
+    import matplotlib.image
+
+    rgb = (matplotlib.image.imread(png)[..., :3] * 255).astype(int)
+    return int((np.abs(rgb - np.array([214, 39, 40])).sum(axis=-1) < 60).sum())
+
+
+def test_replay_plot_marks_the_disagreements(tmp_path: Path, model: Path) -> None:
+    """The PNG, read back as pixels: a real image, and the two differing commands drawn as red
+    marks that a bag where every command agrees does not have (beyond the legend's one)."""
+    from curinav_ros.ros.replay import plot_replay
+
+    kw = {"model": str(model), "scan_topic": "/base_scan", "odom_topic": "/wheel/odom", "goal": GOAL}
+    write_robot_bag(tmp_path / "two", "mcap", model)
+    write_robot_bag(tmp_path / "none", "mcap", model, differ=())
+    two, none = replay_bag(tmp_path / "two", **kw), replay_bag(tmp_path / "none", **kw)
+    assert len([d for d in two.compared if d.action != d.recorded_action]) == 2
+    assert all(d.action == d.recorded_action for d in none.compared)
+    import matplotlib.image
+
+    images = {}
+    for name, result in (("two", two), ("none", none)):
+        png = plot_replay(result, tmp_path / f"{name}.png")
+        image = matplotlib.image.imread(png)
+        assert image.shape[0] > 200 and image.shape[1] > 200 and image[..., :3].std() > 0.05
+        images[name] = red_pixels(png)
+    assert images["two"] > images["none"] + 20, images

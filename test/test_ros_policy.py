@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -11,6 +12,7 @@ from typing import Any
 import numpy as np
 import pytest
 import torch
+from conftest import ros_domain
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message, serialize_message
@@ -27,7 +29,7 @@ from curinav_ros.ros import messages as m
 from curinav_ros.ros import qos
 from curinav_ros.ros.harness import Listener, NodeProcess, ParamValue
 
-DOMAIN_ID = 54
+DOMAIN_ID = ros_domain()  # the run's own (conftest)
 RATE = 20.0
 TIMEOUT = 0.3
 ROBOT = SimConfig().robot
@@ -116,6 +118,12 @@ class Robot:
 
 
 Started = tuple[Listener, Robot, NodeProcess]
+_NAMESPACES = itertools.count()
+
+
+def next_namespace() -> str:
+    """A namespace no other test of this run uses (``/pol<k>``)."""
+    return f"/pol{next(_NAMESPACES)}"
 
 
 @pytest.fixture(scope="module")
@@ -131,10 +139,13 @@ def start(tmp_path: Path, model: Path) -> Iterator[Callable[..., Started]]:
     made: list[Started] = []
 
     def factory(timer: bool = True, **params: ParamValue) -> Started:
-        lis = Listener(f"fake_robot_{len(made)}", DOMAIN_ID)
+        ns = next_namespace()  # its topics are its own: nothing left of another test can match them
+        lis = Listener(f"fake_robot_{len(made)}", DOMAIN_ID, namespace=ns)
         robot = Robot(lis, timer)
         params = {"model": str(model), "rate_hz": RATE, "scan_timeout": TIMEOUT, **params}
-        proc = NodeProcess("policy_node", params, DOMAIN_ID, tmp_path / f"policy{len(made)}.log")
+        proc = NodeProcess(
+            "policy_node", params, DOMAIN_ID, tmp_path / f"policy{len(made)}.log", ["-r", f"__ns:={ns}"]
+        )
         made.append((lis, robot, proc))
         assert proc.wait_log(" trigger at ", 60.0), proc.log()
         return lis, robot, proc
@@ -154,11 +165,44 @@ def test_no_goal_gives_zero_commands(start: Callable[..., Started]) -> None:
     assert all(c == (0.0, 0.0) for c in cmds), cmds
 
 
-def test_timer_trigger_drives_on_360_beam_scans_with_inf_and_nan(start: Callable[..., Started]) -> None:
-    lis, robot, proc = start()
+def policy_commands(
+    model: Path, scan: LaserScan, pose: np.ndarray, goal: tuple[float, float], n: int
+) -> list[tuple[float, float]]:
+    """The first ``n`` commands the policy gives for one scan and pose held still, computed
+    here (ScanAdapter -> make_observation -> Policy.act, LSTM state carried from a new goal)."""
+    ref = Policy.load(model)
+    ref.reset()
+    robot_cfg = ref.sim_config.robot
+    velocity = {0: (robot_cfg.forward_step * RATE, 0.0), 1: (0.0, robot_cfg.turn_step * RATE),
+                2: (0.0, -robot_cfg.turn_step * RATE)}
+    adapter = ScanAdapter(ref.sim_config.laser)
+    obs = make_observation(adapter.adapt(*m.scan_fields(as_received(scan))).ranges, pose, np.asarray(goal),
+                           ref.sim_config.laser.max_range, encoding=ref.sim_config.observation)
+    return [velocity[ref.act(obs)] for _ in range(n)]
+
+
+def driven_like_the_policy(robot: Robot, proc: NodeProcess, model: Path, scan: LaserScan) -> None:
+    """Timer trigger, the scan and the pose held still: from the goal on, the commands are
+    exactly the policy's sequence for that observation (not merely some valid non-zero ones)."""
+    fixed = np.array(scan.ranges, dtype=np.float32)
+    fields = {k: getattr(scan, k) for k in ("angle_min", "angle_max", "angle_increment")}
+    n_beams = len(fixed)
+    # the same readings every period, stamped now
+    robot.make_scan = lambda t: scan_msg(n_beams, 360.0, t, ranges=fixed, **fields)
+    n = len(robot.cmds)
     robot.give_goal(proc)
-    cmds = robot.next_commands(10)
-    assert all(is_valid(c) and c != (0.0, 0.0) for c in cmds), cmds  # the policy drives
+    cmds = [command(c) for c in robot.cmds[n:]]
+    first = next(i for i, c in enumerate(cmds) if c != (0.0, 0.0))  # zeros until the goal came
+    cmds = cmds[first:] + robot.next_commands(12)
+    expected = policy_commands(model, scan, robot.pose, GOAL, len(cmds))
+    np.testing.assert_allclose(cmds, expected, rtol=0, atol=1e-9)
+
+
+def test_timer_trigger_drives_on_360_beam_scans_with_inf_and_nan(
+    start: Callable[..., Started], model: Path
+) -> None:
+    lis, robot, proc = start(scan_timeout=60.0)  # on a loaded machine no scan goes stale
+    driven_like_the_policy(robot, proc, model, scan_msg(360, 360.0, 1.0))  # 10 % inf, 10 % NaN
     assert "scan: 360 readings over 360 deg -> 72 beams" in proc.log()
 
 
@@ -214,14 +258,11 @@ def test_command_is_the_policy_action_on_the_adapted_scan(
     assert f"scan: {beams} readings over {fov_deg:.0f} deg" in proc.log()
 
 
-def test_narrow_scanner_warns_and_still_drives(start: Callable[..., Started]) -> None:
-    lis, robot, proc = start()
-    robot.make_scan = lambda t: scan_msg(241, 120.0, t)
-    robot.give_goal(proc)
+def test_narrow_scanner_warns_and_still_drives(start: Callable[..., Started], model: Path) -> None:
+    lis, robot, proc = start(scan_timeout=60.0)
+    driven_like_the_policy(robot, proc, model, scan_msg(241, 120.0, 1.0))
     assert proc.wait_log("covers only", 10.0), proc.log()
     assert "the missing sector is treated as unknown" in proc.log()
-    cmds = robot.next_commands(5)
-    assert all(is_valid(c) and c != (0.0, 0.0) for c in cmds), cmds
 
 
 # Scheduling slack for the bounds below: the machine may be loaded, so generous.
@@ -357,30 +398,44 @@ def test_missing_model_exits_non_zero_with_one_line(tmp_path: Path) -> None:
     assert "cannot load model" in lines[0] and "nope.pt: no such checkpoint file" in lines[0]
 
 
-def test_unreadable_model_exits_non_zero_with_one_line(tmp_path: Path) -> None:
+def startup_error(**params: ParamValue) -> str:
+    """The StartupError of a PolicyNode built in this process (the line run_node logs before
+    exiting 1, as test_missing_model_exits_non_zero_with_one_line checks for real)."""
+    from curinav_ros.ros.params import StartupError
+
+    with pytest.raises(StartupError) as exc, in_process_node(**params):
+        pass
+    text = str(exc.value)
+    assert "\n" not in text, text  # one line
+    return text
+
+
+def test_unreadable_model_is_a_startup_error(tmp_path: Path) -> None:
     bad = tmp_path / "garbage.pt"
     bad.write_bytes(b"this is not a checkpoint" * 10)
-    code, lines = run_to_exit(tmp_path, {"model": str(bad)})
-    assert code == 1 and len(lines) == 1 and "garbage.pt: not a readable checkpoint" in lines[0], lines
+    assert "garbage.pt: not a readable checkpoint" in startup_error(model=str(bad))
 
 
-def test_other_architecture_and_beam_count_exit_non_zero(tmp_path: Path, model: Path) -> None:
+def test_other_architecture_and_beam_count_are_startup_errors(tmp_path: Path, model: Path) -> None:
     data = torch.load(model, weights_only=True)
     key = next(iter(data["actor_critic"]))
     data["actor_critic"][key] = torch.zeros(3, 3)
     torch.save(data, tmp_path / "arch.pt")
-    code, lines = run_to_exit(tmp_path, {"model": str(tmp_path / "arch.pt")})
-    assert code == 1 and len(lines) == 1 and "architecture mismatch" in lines[0], lines
+    assert "architecture mismatch" in startup_error(model=str(tmp_path / "arch.pt"))
     data = torch.load(model, weights_only=True)
     data["obs_size"] = 39  # a 36-beam observation with 72-beam weights
     torch.save(data, tmp_path / "beams.pt")
-    code, lines = run_to_exit(tmp_path, {"model": str(tmp_path / "beams.pt")})
-    assert code == 1 and len(lines) == 1 and "observation size mismatch" in lines[0], lines
+    assert "observation size mismatch" in startup_error(model=str(tmp_path / "beams.pt"))
 
 
-def test_bad_parameter_exits_non_zero_with_one_line(tmp_path: Path, model: Path) -> None:
-    code, lines = run_to_exit(tmp_path, {"model": str(model), "trigger": "sometimes"})
-    assert code == 1 and len(lines) == 1 and "'trigger' = 'sometimes' is not one of timer, scan" in lines[0]
+def test_bad_parameter_is_a_startup_error(model: Path) -> None:
+    text = startup_error(model=str(model), trigger="sometimes")
+    assert "'trigger' = 'sometimes' is not one of timer, scan" in text, text
+
+
+def test_missing_model_in_process_says_the_same(tmp_path: Path) -> None:
+    text = startup_error(model=str(tmp_path / "nope.pt"))
+    assert "cannot load model" in text and "nope.pt: no such checkpoint file" in text
 
 
 def test_stamped_commands(tmp_path: Path, model: Path) -> None:
@@ -407,7 +462,7 @@ def in_process_node(**params: ParamValue) -> Iterator[Any]:
     from curinav_ros.ros.policy_node import PolicyNode
 
     context = rclpy.Context()
-    rclpy.init(context=context, domain_id=55)
+    rclpy.init(context=context, domain_id=ros_domain(1))  # never spun: a domain of its own
     node = None
     try:
         overrides = [Parameter(k, value=v) for k, v in params.items()]
