@@ -36,7 +36,7 @@ test: $(STAMP)
 # sim_node + policy_node over localhost DDS (lockstep), the bundled generalist policy,
 # 20 episodes on map1: each outcome, a summary, a PNG of the paths and demo.mcap.
 demo: $(STAMP)
-	$(PY) -m curinav_ros.demo --episodes 20 --map map1 --out demo_trajectories.png
+	$(PY) -m curinav_ros.ros.demo --episodes 20 --map map1 --out demo_trajectories.png
 
 # the generated tables of README.md and docs/*.md (test/test_docs.py checks them)
 docs: $(STAMP)

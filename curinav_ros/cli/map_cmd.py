@@ -4,14 +4,14 @@ pairs; `curinav map generate`: write a procedural floor plan as map_server YAML 
 from __future__ import annotations
 
 import argparse
-import io
 from pathlib import Path
 
 import numpy as np
 
 from curinav_ros.core import EpisodeSampler, OccupancyMap, SimConfig, load_map
 from curinav_ros.core.floorplan import FAMILIES, generate_plan, parse_size
-from curinav_ros.core.maps import atomic_write_file, save_map
+from curinav_ros.core.maps import save_map
+from curinav_ros.viz import draw_map, frame_map, pyplot, save_figure
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -63,7 +63,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     held = sub.add_parser(
         "heldout",
         help="write (or check) the held-out evaluation suite under maps/heldout/",
-        description="Generate the held-out suite (curinav_ros/learning/heldout.py: 3 families x 10 maps, "
+        description="Generate the held-out suite (curinav_ros/learning/eval/heldout.py: "
+        "3 families x 10 maps, "
         "generator seeds >= 1000000, reserved for evaluation) with each map's fixed episodes and a "
         "manifest. With --check, regenerate every map from the manifest and compare with the stored "
         "files instead (exit 1 when the generator no longer reproduces them).",
@@ -76,7 +77,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run_heldout(args: argparse.Namespace) -> int:
-    from curinav_ros.learning.heldout import build_suite, check_suite, suite_dir
+    from curinav_ros.learning.eval.heldout import build_suite, check_suite, suite_dir
 
     directory = args.out_dir or suite_dir()
     if args.check:
@@ -141,13 +142,13 @@ def render_map(
     config: SimConfig | None = None,
 ) -> Path:
     """Draw ``map_name`` with ``pairs`` sampled episodes into ``output``; returns the path."""
-    plt = _pyplot()
+    plt = pyplot()
     grid = load_map(map_name)
     width, height = grid.size_m
     fig, ax = plt.subplots(figsize=(7.0, 7.0 * height / width + 0.6))
     _draw_panel(plt, ax, grid, pairs, seed, config or SimConfig(), title_size=10)
     fig.tight_layout()
-    return _save(plt, fig, output, dpi)
+    return save_figure(fig, output, dpi)
 
 
 def render_gallery(
@@ -160,7 +161,7 @@ def render_gallery(
     config: SimConfig | None = None,
 ) -> Path:
     """Several maps side by side in one figure (``cols`` per row), each as ``render_map`` draws it."""
-    plt = _pyplot()
+    plt = pyplot()
     grids = [load_map(m) for m in map_names]
     cols = min(cols, len(grids))
     rows = -(-len(grids) // cols)
@@ -172,25 +173,7 @@ def render_gallery(
         else:
             ax.set_axis_off()
     fig.tight_layout()
-    return _save(plt, fig, output, dpi)
-
-
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def _save(plt, fig, output: Path, dpi: int) -> Path:
-    output = Path(output)
-    buf = io.BytesIO()
-    fig.savefig(buf, format=output.suffix.lstrip(".") or "png", dpi=dpi)
-    plt.close(fig)
-    atomic_write_file(output, buf.getvalue())
-    return output
+    return save_figure(fig, output, dpi)
 
 
 def _draw_panel(
@@ -200,13 +183,7 @@ def _draw_panel(
 
     width, height = grid.size_m
     ox, oy = grid.origin
-    shade = np.where(grid.occupied, 0.15, 1.0)
-    if grid.unknown is not None:
-        shade[grid.unknown & grid.occupied] = 0.72  # unknown: light grey, still an obstacle
-    ax.imshow(
-        shade, cmap="gray", vmin=0.0, vmax=1.0, origin="lower",
-        extent=(ox, ox + width, oy, oy + height), interpolation="nearest",
-    )
+    draw_map(ax, grid, unknown_shade=0.72)  # unknown: light grey, still an obstacle
     if pairs:
         sampler = EpisodeSampler(grid, config.robot, config.task)
         rng = np.random.default_rng(seed)
@@ -225,11 +202,7 @@ def _draw_panel(
             ax.add_patch(Circle((ep.goal_x, ep.goal_y), config.task.goal_radius, color=c, alpha=0.25))
             ax.plot([ep.goal_x], [ep.goal_y], marker="*", color=c, ms=9)
             ax.plot([ep.x, ep.goal_x], [ep.y, ep.goal_y], color=c, lw=0.6, ls=":")
-    ax.set_xlim(ox, ox + width)
-    ax.set_ylim(oy, oy + height)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
+    frame_map(ax, grid)
     title = f"{grid.name}: {width:.2f} m x {height:.2f} m, {grid.resolution:g} m/cell"
     if pairs:
         title += f"\n{pairs} sampled start (arrow) / goal (star, {config.task.goal_radius:g} m radius) pairs"

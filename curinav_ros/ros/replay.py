@@ -278,13 +278,9 @@ def replay_bag(
 
 def plot_replay(result: ReplayResult, out: str | Path, dpi: int = 110) -> Path:
     """The odometry path, the goals, and where the replayed command differs from the recorded one."""
-    import matplotlib
+    from curinav_ros.viz import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from curinav_ros.learning.plots import _save
-
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(8, 6))
     if result.grid is not None:
         g = result.grid
@@ -312,9 +308,7 @@ def plot_replay(result: ReplayResult, out: str | Path, dpi: int = 110) -> Path:
     ax.set_aspect("equal")
     ax.legend(loc="best", fontsize=8)
     fig.tight_layout()
-    path = _save(fig, out, dpi)
-    plt.close(fig)
-    return path
+    return save_figure(fig, out, dpi)
 
 
 def write_csv(result: ReplayResult, out: str | Path) -> Path:
@@ -322,7 +316,7 @@ def write_csv(result: ReplayResult, out: str | Path) -> Path:
     import csv
     import io
 
-    from curinav_ros.learning.checkpoint import atomic_write_bytes
+    from curinav_ros.core.files import atomic_write_bytes
 
     buf = io.StringIO()
     w = csv.writer(buf)

@@ -8,8 +8,8 @@ outcome and a summary, and draws the trajectories on the map. sim_node records
 the run (rosbag2, MCAP) into demo.mcap beside the PNG (``--record``), which
 ``curinav replay`` reads.
 
-    python -m curinav_ros.demo [--episodes 20] [--map map1] [--model CKPT] [--out demo.png]
-    python -m curinav_ros.demo --monitor-only ...   # just the recorder (demo.launch.py starts the nodes)
+    python -m curinav_ros.ros.demo [--episodes 20] [--map map1] [--model CKPT] [--out demo.png]
+    python -m curinav_ros.ros.demo --monitor-only ...   # just the recorder (demo.launch.py starts the nodes)
 """
 
 from __future__ import annotations
@@ -208,11 +208,9 @@ def summary(rec: Recording, map_name: str | None = None) -> str:
 
 
 def plot(rec: Recording, map_name: str, out: Path) -> None:
-    import matplotlib
+    from curinav_ros.viz import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     grid = load_map(map_name)
     w, h = grid.size_m
     ox, oy = grid.origin
@@ -233,9 +231,7 @@ def plot(rec: Recording, map_name: str, out: Path) -> None:
     ax.set_ylabel("y (m)")
     ax.set_aspect("equal")
     fig.tight_layout()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out)
-    plt.close(fig)
+    save_figure(fig, out)
 
 
 def run_demo(args: argparse.Namespace) -> int:

@@ -27,17 +27,17 @@ from pathlib import Path
 import numpy as np
 
 from curinav_ros.core.config import ConfigError, read_yaml
+from curinav_ros.core.files import atomic_write_bytes
 from curinav_ros.learning.checkpoint import (
-    atomic_write_bytes,
     build_models,
     load_checkpoint,
     save_checkpoint,
 )
 from curinav_ros.learning.config import TrainConfig
-from curinav_ros.learning.plots import RunCurve, plot_curves, read_run
-from curinav_ros.learning.report import evaluate_checkpoint
-from curinav_ros.learning.stats import ci_half_width
-from curinav_ros.learning.trainer import BEST, CHECKPOINT, Trainer
+from curinav_ros.learning.eval.report import evaluate_checkpoint
+from curinav_ros.learning.experiments.plots import RunCurve, plot_curves, read_run
+from curinav_ros.learning.experiments.stats import ci_half_width
+from curinav_ros.learning.train.trainer import BEST, CHECKPOINT, Trainer
 from curinav_ros.resources import config_dir
 
 # Table I of the paper, in its order.
@@ -126,7 +126,7 @@ class Campaign:
             if done >= self.budget_env_steps:
                 return 0  # trained to the budget; only the publishing was cut short
             self.say(f"{run_dir.name}: resuming at {int(done):,} env steps")
-            trainer = Trainer(TrainConfig(), run_dir, resume=True, total_env_steps=self.budget_env_steps)
+            trainer = Trainer.resume(run_dir, total_env_steps=self.budget_env_steps)
         else:
             self.say(f"{run_dir.name}: training {self.budget_env_steps:,} env steps")
             config = variant_config(variant, self.base, seed, self.budget_env_steps)

@@ -24,20 +24,24 @@ import torch
 import torch.multiprocessing as mp
 import yaml
 
+from curinav_ros.core.files import atomic_write_bytes
 from curinav_ros.core.task import Episode
 from curinav_ros.learning.checkpoint import (
     BEST,
     CHECKPOINT,
-    atomic_write_bytes,
     build_models,
     load_checkpoint,
     save_checkpoint,
 )
 from curinav_ros.learning.config import TrainConfig
-from curinav_ros.learning.evaluation import VALIDATION_SEED, evaluate, generate_episodes, merged
-from curinav_ros.learning.networks import ICM, ActorCritic, IcmSpec, NetworkSpec, initialize
-from curinav_ros.learning.normalization import icm_normalization, network_normalization, zscore_stats_for
-from curinav_ros.learning.processes import (
+from curinav_ros.learning.eval.episodes import VALIDATION_SEED, generate_episodes
+from curinav_ros.learning.eval.evaluation import evaluate, merged
+from curinav_ros.learning.model.networks import ICM, ActorCritic, initialize
+from curinav_ros.learning.model.specs import model_specs
+from curinav_ros.learning.train.shared_optim import SharedAdam
+from curinav_ros.learning.train.weight_average import WeightAverage
+from curinav_ros.learning.train.worker import SharedTraining, worker_process
+from curinav_ros.processes import (
     StopRequest,
     child_context,
     describe_exit,
@@ -47,9 +51,6 @@ from curinav_ros.learning.processes import (
     start_children,
     stop_children,
 )
-from curinav_ros.learning.shared_optim import SharedAdam
-from curinav_ros.learning.weight_average import WeightAverage
-from curinav_ros.learning.worker import SharedTraining, worker_process
 
 PROGRESS_FIELDS = [
     "env_steps",
@@ -94,27 +95,15 @@ def worker_seed(config: TrainConfig, start_index: int, rank: int) -> int:
 
 def build_shared(config: TrainConfig) -> SharedTraining:
     torch.manual_seed(config.run.seed)  # reproducible initial weights
-    beams = config.sim.laser.num_beams
-    net = config.network
-    # The z-score statistics (network.input_normalization: zscore) go into the specs,
-    # so every model built from them, and every checkpoint, carries them.
-    stats = zscore_stats_for(net, config.sim)
-    actor_critic = ActorCritic(
-        NetworkSpec(
-            num_beams=beams,
-            use_lstm=net.use_lstm,
-            laser_gain=net.laser_gain,
-            feature_norm=net.feature_norm,
-            **network_normalization(stats),
-        )
-    )
-    initialize(actor_critic, net.init)
+    ac_spec, icm_spec = model_specs(config)
+    actor_critic = ActorCritic(ac_spec)
+    initialize(actor_critic, config.network.init)
     actor_critic.share_memory()
     a3c = config.a3c
     optim_ac = SharedAdam(actor_critic.parameters(), lr=a3c.lr, betas=a3c.betas, eps=a3c.eps)
     icm = optim_icm = None
-    if config.icm.enabled:
-        icm = ICM(IcmSpec(num_beams=beams, laser_gain=net.laser_gain, **icm_normalization(stats)))
+    if icm_spec is not None:
+        icm = ICM(icm_spec)
         icm.share_memory()
         optim_icm = SharedAdam(icm.parameters(), lr=config.icm.lr, betas=a3c.betas, eps=a3c.eps)
     return SharedTraining(
@@ -196,7 +185,7 @@ class Trainer:
 
     def __init__(
         self,
-        config: TrainConfig,
+        config: TrainConfig | None,
         out_dir: Path,
         resume: bool = False,
         total_env_steps: int | None = None,
@@ -204,8 +193,9 @@ class Trainer:
         workers: int | None = None,
         overwrite: bool = False,
     ) -> None:
-        """A new run of ``config``, or with ``resume`` the run saved in ``out_dir``
-        (its own config; ``total_env_steps`` may extend its budget). ``on_best``
+        """A new run of ``config`` in ``out_dir`` (``Trainer.resume`` continues a
+        saved one; ``resume=True`` here does the same, ``config`` then unused).
+        ``total_env_steps`` overrides run.total_env_steps. ``on_best``
         is called with the path of every new best.pt and its progress row;
         returning True ends the run (`curinav bench solve` tests each one).
         ``workers`` overrides run.workers, also of a resumed run (the distributed
@@ -230,15 +220,11 @@ class Trainer:
             "curriculum_max": 0.0,  # the goal-range curriculum's mean upper end (m); 0: not begun
         }
         self.best_success = -1.0
-        saved = None
-        if resume:
-            path = self.out / CHECKPOINT
-            if not path.is_file():
-                raise TrainingError(f"--resume: no checkpoint at {path}")
-            saved = load_checkpoint(path)
+        saved = self._read_saved() if resume else None
+        if saved is not None:
             config = saved["train_config_obj"]
-            self.counters.update({k: v for k, v in saved["counters"].items() if k in self.counters})
-            self.best_success = float(saved["counters"].get("best_success", -1.0))
+        elif config is None:
+            raise TrainingError("a new run needs a config (Trainer.resume continues a saved one)")
         if total_env_steps is not None:
             config = replace(config, run=replace(config.run, total_env_steps=int(total_env_steps)))
         if workers is not None:
@@ -256,24 +242,54 @@ class Trainer:
             self.counters["curriculum_max"] = self.curriculum_start
         self.shared = build_shared(config)
         if saved is not None:
-            built = self.shared.actor_critic.spec.to_dict()
-            changed = [k for k, v in saved["network_spec"].to_dict().items() if built.get(k) != v]
-            if changed:  # e.g. the z-score statistics file changed since the run started
-                raise TrainingError(
-                    f"--resume: {path} holds another network than its config builds now; "
-                    f"differing: {', '.join(changed)}"
-                )
-            actor_critic, icm = build_models(saved)
-            self.shared.actor_critic.load_state_dict(actor_critic.state_dict())
-            if self.shared.icm is not None and icm is not None:
-                self.shared.icm.load_state_dict(icm.state_dict())
-            if saved.get("optim_actor_critic"):
-                self.shared.optim_ac.load_shared_state(saved["optim_actor_critic"])
-            if self.shared.optim_icm is not None and saved.get("optim_icm"):
-                self.shared.optim_icm.load_shared_state(saved["optim_icm"])
+            self._restore(saved)
         self.shared.set_carried(**{k: self.counters[k] for k in ("env_steps", "updates", "episodes")})
         self.shared.lr_scale[0] = float(self.counters["lr_scale"])
         self._seen = self.shared.totals()  # the per-row statistics are deltas since this
+
+    @classmethod
+    def resume(
+        cls,
+        out_dir: Path,
+        total_env_steps: int | None = None,
+        on_best: Callable[[Path, dict[str, float]], bool] | None = None,
+        workers: int | None = None,
+    ) -> Trainer:
+        """The run saved in ``out_dir``, ready to go on (``run()``): its own
+        config, weights, optimizer statistics, counters and curriculum;
+        ``total_env_steps`` may extend its budget."""
+        return cls(
+            None, out_dir, resume=True, total_env_steps=total_env_steps, on_best=on_best, workers=workers
+        )
+
+    def _read_saved(self) -> dict:
+        """The checkpoint of the run in self.out, its counters taken over."""
+        path = self.out / CHECKPOINT
+        if not path.is_file():
+            raise TrainingError(f"--resume: no checkpoint at {path}")
+        saved = load_checkpoint(path)
+        self.counters.update({k: v for k, v in saved["counters"].items() if k in self.counters})
+        self.best_success = float(saved["counters"].get("best_success", -1.0))
+        return saved
+
+    def _restore(self, saved: dict) -> None:
+        """The saved weights and optimizer statistics into the shared models,
+        which must be the network the run's config builds now."""
+        built = self.shared.actor_critic.spec.to_dict()
+        changed = [k for k, v in saved["network_spec"].to_dict().items() if built.get(k) != v]
+        if changed:  # e.g. the z-score statistics file changed since the run started
+            raise TrainingError(
+                f"--resume: {self.out / CHECKPOINT} holds another network than its config builds now; "
+                f"differing: {', '.join(changed)}"
+            )
+        actor_critic, icm = build_models(saved)
+        self.shared.actor_critic.load_state_dict(actor_critic.state_dict())
+        if self.shared.icm is not None and icm is not None:
+            self.shared.icm.load_state_dict(icm.state_dict())
+        if saved.get("optim_actor_critic"):
+            self.shared.optim_ac.load_shared_state(saved["optim_actor_critic"])
+        if self.shared.optim_icm is not None and saved.get("optim_icm"):
+            self.shared.optim_icm.load_shared_state(saved["optim_icm"])
 
     def start_banner(self) -> list[str]:
         """What this start does, where it writes and how to stop and continue it:
@@ -578,7 +594,8 @@ def train(
     progress: bool = True,
     overwrite: bool = False,
 ) -> int:
-    trainer = Trainer(
-        config, Path(out_dir), resume=resume, total_env_steps=total_env_steps, overwrite=overwrite
-    )
+    if resume:
+        trainer = Trainer.resume(Path(out_dir), total_env_steps=total_env_steps)
+    else:
+        trainer = Trainer(config, Path(out_dir), total_env_steps=total_env_steps, overwrite=overwrite)
     return trainer.run(progress=progress)
