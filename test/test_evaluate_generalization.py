@@ -207,7 +207,10 @@ def test_sensor_lds01_runs_the_scanner_through_the_adapter(checkpoint, tmp_path)
 
 
 def test_unknown_sensor_is_named(checkpoint, capsys):
-    assert main(["evaluate", "--model", str(checkpoint), "--maps", "map1", "--sensor", "lds99"]) == 2
+    # refused by the argument parser (exit status 2), before a model or map is read
+    with pytest.raises(SystemExit) as exit_:
+        main(["evaluate", "--model", str(checkpoint), "--maps", "map1", "--sensor", "lds99"])
+    assert exit_.value.code == 2
     err = capsys.readouterr().err
     assert "--sensor" in err and "lds99" in err and "lds01" in err
 
