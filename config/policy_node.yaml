@@ -38,7 +38,9 @@ policy_node:
     tf_timeout: 0.1
     # frame id of TwistStamped commands
     base_frame: "base_link"
-    # a reading below range_min is an obstacle at 0 m (REP 117); false: unknown (drivers reporting 0)
+    # a reading below range_min is an obstacle at 0 m (REP 117); false: unknown (drivers reporting 0);
+    # not given: the robot profile's scanner.below_min_is_obstacle. A value in this file counts as
+    # given: with a robot profile, delete the line to take the profile's (false on a TurtleBot3).
     below_min_is_obstacle: true
     # scans an invalid (NaN) beam keeps its last valid value before neighbours fill it ([0, 1000])
     max_hold_scans: 5

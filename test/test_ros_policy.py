@@ -704,3 +704,21 @@ def test_the_published_command_stream_respects_the_profiles_limits(
     # ramped, not bang-bang: values between zero and a decision's full speed occur
     forward = load_profile(profile).max_decision_rate(ROBOT) * ROBOT.forward_step
     assert any(0.0 < v < forward - 1e-6 for v, _ in cmds), cmds
+
+
+def test_a_turtlebot3_profile_carries_its_drivers_no_return_convention(model: Path) -> None:
+    """The stock LDS-01 driver reports no return as 0.0: with a TurtleBot3 profile a 0.0 reading is
+    unknown (filled from its neighbours), not an obstacle at 0 m; a given parameter still wins."""
+    ranges = np.full(72, 2.0)
+    ranges[30:40] = 0.0
+    cases = [({"robot": "turtlebot3_burger"}, False), ({"robot": "turtlebot3_waffle_pi"}, False),
+             ({"robot": "turtlebot3_burger", "below_min_is_obstacle": True}, True),
+             ({"robot": "generic"}, True), ({}, True)]  # fmt: skip
+    for params, obstacle in cases:
+        with in_process_node(model=str(model), **params) as node:
+            assert node.adapter.config.below_min_is_obstacle is obstacle, params
+            (obs,) = observations_of(node, [sim_scan(ranges, 1.0)])
+        expected = np.full(72, 2.0)
+        if obstacle:
+            expected[30:40] = 0.0
+        np.testing.assert_allclose(obs, expected, atol=1e-5, err_msg=str(params))

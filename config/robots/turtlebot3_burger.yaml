@@ -11,7 +11,12 @@ footprint:
   # the spec's 138 x 178 mm around the base's centre at x = -0.032 m
   polygon: [[0.037, 0.089], [-0.101, 0.089], [-0.101, -0.089], [0.037, -0.089]]
 laser_mount: {x: -0.032, y: 0.0, yaw: 0.0}
-scanner: {beams: 360, fov_deg: 360.0, range_min: 0.12, range_max: 3.5, rate_hz: 5.0}
+scanner:
+  {beams: 360, fov_deg: 360.0, range_min: 0.12, range_max: 3.5, rate_hz: 5.0,
+   # the stock driver (hls_lfcd_lds_driver, src/hlds_laser_publisher.cpp) publishes each raw
+   # reading in mm / 1000, so "no return" arrives as 0.0, not +inf (docs/RESULTS.md,
+   # "Scanner conventions"): 0.0 is unknown, not an obstacle at 0 m
+   below_min_is_obstacle: false}
 limits:
   max_linear_velocity: 0.22
   max_angular_velocity: 2.84

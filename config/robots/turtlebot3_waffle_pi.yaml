@@ -12,7 +12,12 @@ footprint:
   # the spec's 281 x 306 mm around the base's centre at x = -0.064 m
   polygon: [[0.0765, 0.153], [-0.2045, 0.153], [-0.2045, -0.153], [0.0765, -0.153]]
 laser_mount: {x: -0.064, y: 0.0, yaw: 0.0}
-scanner: {beams: 360, fov_deg: 360.0, range_min: 0.12, range_max: 3.5, rate_hz: 5.0}
+scanner:
+  {beams: 360, fov_deg: 360.0, range_min: 0.12, range_max: 3.5, rate_hz: 5.0,
+   # the stock driver (hls_lfcd_lds_driver, src/hlds_laser_publisher.cpp) publishes each raw
+   # reading in mm / 1000, so "no return" arrives as 0.0, not +inf (docs/RESULTS.md,
+   # "Scanner conventions"): 0.0 is unknown, not an obstacle at 0 m
+   below_min_is_obstacle: false}
 limits:
   max_linear_velocity: 0.26
   max_angular_velocity: 1.82

@@ -48,6 +48,10 @@ class Scanner:
     range_min: float = 0.12
     range_max: float = 3.5
     rate_hz: float = 5.0
+    # How its driver reports "no return": true, the REP 117 way (+inf), so a reading
+    # below range_min is an obstacle at 0 m; false, as 0.0 (then such a reading is
+    # unknown). policy_node's below_min_is_obstacle, unless given on its own.
+    below_min_is_obstacle: bool = True
 
 
 @dataclass(frozen=True)

@@ -108,11 +108,17 @@ def declare_parameters(node: Any, specs: Sequence[ParamSpec]) -> dict[str, Param
     return values
 
 
+def given_parameters(node: Any) -> set[str]:
+    """The names of the parameters given to ``node`` (``-p``, a params file, overrides),
+    as opposed to those left at their defaults."""
+    return set(getattr(node, "_parameter_overrides", {}))  # rclpy keeps no public view of them
+
+
 def undeclared_overrides(node: Any, specs: Sequence[ParamSpec]) -> list[str]:
     """One line for each parameter given to ``node`` (``-p``, a params file) that
     it does not declare: rclpy ignores those without a word, so a mistyped
     ``-p scan_topc:=/scan`` would silently leave the default in place."""
-    given = getattr(node, "_parameter_overrides", {})  # rclpy keeps no public view of them
+    given = given_parameters(node)
     names = [s.name for s in specs]
     lines = []
     for name in sorted(n for n in given if not node.has_parameter(n)):

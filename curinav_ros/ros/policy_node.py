@@ -48,6 +48,7 @@ from curinav_ros.ros.params import (
     ParamSpec,
     StartupError,
     declare_parameters,
+    given_parameters,
     run_node,
 )
 from curinav_ros.ros.transforms import TransformSource, make_transform_source
@@ -105,7 +106,8 @@ PARAMS = [
     ParamSpec(
         "below_min_is_obstacle",
         ScanAdapterConfig().below_min_is_obstacle,
-        "a reading below range_min is an obstacle at 0 m (REP 117); false: unknown (drivers reporting 0)",
+        "a reading below range_min is an obstacle at 0 m (REP 117); false: unknown (drivers reporting 0); "
+        "not given: the robot profile's scanner.below_min_is_obstacle",
     ),
     ParamSpec(
         "max_hold_scans",
@@ -175,7 +177,7 @@ class PolicyNode(Node):
         self.adapter = ScanAdapter(
             sim.laser,
             ScanAdapterConfig(
-                max_hold_scans=p["max_hold_scans"], below_min_is_obstacle=p["below_min_is_obstacle"]
+                max_hold_scans=p["max_hold_scans"], below_min_is_obstacle=self._below_min_is_obstacle()
             ),
         )
         rate = decision_rate(self.profile, p["rate_hz"], sim.robot)
@@ -230,6 +232,12 @@ class PolicyNode(Node):
             + ": forward "
             f"{self.velocities[FORWARD][0]:.3g} m/s, turns {self.velocities[TURN_LEFT][1]:.3g} rad/s"
         )
+
+    def _below_min_is_obstacle(self) -> bool:
+        """The parameter when given, else the robot profile's scanner convention."""
+        if self.profile is None or "below_min_is_obstacle" in given_parameters(self):
+            return bool(self.p["below_min_is_obstacle"])
+        return self.profile.scanner.below_min_is_obstacle
 
     # -- inputs -----------------------------------------------------------------
     def _now(self) -> float:
