@@ -718,7 +718,46 @@ def test_a_turtlebot3_profile_carries_its_drivers_no_return_convention(model: Pa
         with in_process_node(model=str(model), **params) as node:
             assert node.adapter.config.below_min_is_obstacle is obstacle, params
             (obs,) = observations_of(node, [sim_scan(ranges, 1.0)])
-        expected = np.full(72, 2.0)
+        # (a TurtleBot3's scan is re-projected from its laser 3-6 cm behind the centre: 2 m +- 7 cm)
         if obstacle:
-            expected[30:40] = 0.0
-        np.testing.assert_allclose(obs, expected, atol=1e-5, err_msg=str(params))
+            assert np.all(obs[32:38] < 0.1), (params, obs)
+        else:  # unknown: filled from the measured neighbours
+            assert np.all(np.abs(obs[30:40] - 2.0) < 0.07), (params, obs)
+        assert np.all(np.abs(obs[:28] - 2.0) < 0.07) and np.all(np.abs(obs[42:] - 2.0) < 0.07), params
+
+
+def test_a_scan_from_a_laser_off_the_centre_reaches_the_policy_as_seen_from_the_centre(
+    model: Path, tmp_path: Path
+) -> None:
+    """A profile's laser_mount: the node re-projects the scan (core/scan_mount.py) before the
+    adapter; fed the simulator's scan taken at the mount, the policy sees what a centre laser sees."""
+    from conftest import box
+
+    from curinav_ros.core.laser import cast_rays
+    from curinav_ros.core.maps import OccupancyMap
+    from curinav_ros.core.world import World
+    from curinav_ros.resources import config_dir
+
+    text = (config_dir() / "robots" / "turtlebot3_waffle_pi.yaml").read_text()
+    profile = tmp_path / "offset_laser.yaml"
+    profile.write_text(text.replace("laser_mount: {x: -0.064, y: 0.0, yaw: 0.0}",
+                                    "laser_mount: {x: -0.15, y: 0.05, yaw: 0.1}"))  # fmt: skip
+    world = World(OccupancyMap("room", box(3.0, 2.0), 0.01, (0.0, 0.0), "room.yaml"))
+    n, x, y = 1440, 1.3, 0.9  # the robot at (x, y) facing +x, as observations_of's odometry says
+    inc = 2 * math.pi / n
+    angles = -math.pi + inc * np.arange(n)
+    at_mount = cast_rays(world.index, np.array([x - 0.15]), np.array([y + 0.05]), np.array([0.1]), angles,
+                         6.0)[0]  # fmt: skip
+    at_centre = cast_rays(world.index, np.array([x]), np.array([y]), np.array([0.0]), angles, 6.0)[0]
+
+    def scan(ranges: np.ndarray) -> LaserScan:
+        return scan_msg(n, 360.0, 1.0, ranges=ranges.astype(np.float32), range_max=6.0, range_min=0.05)
+
+    with in_process_node(model=str(model), robot=str(profile)) as node:
+        assert node.mount is not None and node.mount.x == -0.15
+        (seen,) = observations_of(node, [scan(at_mount)])
+    with in_process_node(model=str(model)) as node:  # no profile: a centre laser, no re-projection
+        (truth,) = observations_of(node, [scan(at_centre)])
+        (naive,) = observations_of(node, [scan(at_mount)])
+    np.testing.assert_allclose(seen, truth, atol=0.015)  # float32 ranges and 0.25-degree bins
+    assert np.abs(naive - truth).mean() > 0.05

@@ -40,6 +40,7 @@ from curinav_ros.core.motion import VelocityRamp
 from curinav_ros.core.observation import make_observation
 from curinav_ros.core.robots import RobotProfile, load_profile
 from curinav_ros.core.scan_adapter import ScanAdapter, ScanAdapterConfig, ScanError, ScanGeometry
+from curinav_ros.core.scan_mount import reproject_scan
 from curinav_ros.core.world import FORWARD, TURN_LEFT, TURN_RIGHT
 from curinav_ros.ros import messages as m
 from curinav_ros.ros import qos
@@ -181,6 +182,9 @@ class PolicyNode(Node):
             ),
         )
         rate = decision_rate(self.profile, p["rate_hz"], sim.robot)
+        # A laser off the robot's centre (the profile's laser_mount): its scans are re-projected.
+        mount = self.profile.laser_mount if self.profile is not None else None
+        self.mount = mount if mount is not None and (mount.x, mount.y, mount.yaw) != (0.0, 0.0, 0.0) else None
         self.rate_hz = rate
         self.velocities = {
             FORWARD: (sim.robot.forward_step * rate, 0.0),
@@ -231,6 +235,12 @@ class PolicyNode(Node):
             + (f", commands ramped at {p['control_rate_hz']:g} Hz" if self.ramp is not None else "")
             + ": forward "
             f"{self.velocities[FORWARD][0]:.3g} m/s, turns {self.velocities[TURN_LEFT][1]:.3g} rad/s"
+            + (
+                f"; scans re-projected from the laser at ({self.mount.x:g}, {self.mount.y:g}) m, "
+                f"{self.mount.yaw:g} rad in base_link"
+                if self.mount is not None
+                else ""
+            )
         )
 
     def _below_min_is_obstacle(self) -> bool:
@@ -349,7 +359,10 @@ class PolicyNode(Node):
         if self.goal_reached:
             return 0.0, 0.0, "goal reached"
         try:
-            adapted = self.adapter.adapt(*m.scan_fields(self.scan))
+            fields = m.scan_fields(self.scan)
+            if self.mount is not None:  # seen from the robot's centre, as in training
+                fields = reproject_scan(*fields, self.mount, self.adapter.config.below_min_is_obstacle)
+            adapted = self.adapter.adapt(*fields)
         except ScanError as exc:
             return 0.0, 0.0, f"bad scan: {exc}"
         obs = make_observation(
