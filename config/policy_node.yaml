@@ -36,6 +36,9 @@ policy_node:
     odom_frame: "odom"
     # longest wait (s) for the TF of a goal in another frame ([0, 10])
     tf_timeout: 0.1
+    # a goal in another frame is re-transformed at every decision; without a transform for longer
+    # than this (s), zero commands until TF is back ([0, 3600])
+    tf_stale_timeout: 1.0
     # frame id of TwistStamped commands
     base_frame: "base_link"
     # a reading below range_min is an obstacle at 0 m (REP 117); false: unknown (drivers reporting 0);

@@ -761,3 +761,54 @@ def test_a_scan_from_a_laser_off_the_centre_reaches_the_policy_as_seen_from_the_
         (naive,) = observations_of(node, [scan(at_mount)])
     np.testing.assert_allclose(seen, truth, atol=0.015)  # float32 ranges and 0.25-degree bins
     assert np.abs(naive - truth).mean() > 0.05
+
+
+def test_a_goal_in_map_is_re_transformed_at_every_decision_and_stale_tf_stops_the_robot(model: Path) -> None:
+    """Localization moves map -> odom after the goal arrived: the goal keeps its map position (the
+    robot arrives where the goal is in map, not where it was in odom at arrival); with no transform
+    for longer than tf_stale_timeout the commands are zero, and they resume when TF is back."""
+    drifted = {"odom": Pose2D(0.0, 0.0, 0.0)}
+
+    class MovingTransforms:
+        available = True
+
+        def lookup(self, target: str, source: str, stamp: tuple[int, int] | None) -> Pose2D:
+            if not self.available:
+                raise FrameError(f"TF has no transform {source} -> {target} (fake, gone)")
+            return drifted["odom"]
+
+    tf = MovingTransforms()
+    clock = [10.0]
+    with in_process_node(model=str(model), tf_stale_timeout=0.5, goal_tolerance=0.2) as node:
+        node.transforms = tf
+        node._now = lambda: clock[0]
+        log = LogRecorder()
+        node.get_logger = lambda: log
+        node._on_goal(m.make_goal(2.0, 0.0, m.to_stamp(0.0), "map"))
+        assert node.goal == pytest.approx((2.0, 0.0))
+
+        def decide_at(pose: tuple[float, float, float]) -> str:
+            node._on_odom(m.make_odom(np.array(pose), 0.0, 0.0, m.to_stamp(clock[0]), "odom", "base_link"))
+            node._on_scan(as_received(sim_scan(np.full(72, 3.0), clock[0])))
+            return node.decide(clock[0])[2]
+
+        assert decide_at((0.0, 0.0, 0.0)) == ""
+        # the localizer corrects drift: odom now sits 0.5 m further along x in map, so the map goal
+        # (2, 0) is odom (1.5, 0), and the old odom position (2, 0) is no longer the goal
+        drifted["odom"] = Pose2D(0.5, 0.0, 0.0).inverse()
+        assert decide_at((1.0, 0.0, 0.0)) == ""
+        assert node.goal == pytest.approx((1.5, 0.0))
+        assert decide_at((1.5, 0.05, 0.0)) == "goal reached"  # at the goal's map position
+        # a new goal, then TF goes away: the last transform holds for tf_stale_timeout, then zero
+        node._on_goal(m.make_goal(4.0, 0.0, m.to_stamp(0.0), "map"))
+        assert node.goal == pytest.approx((3.5, 0.0)) and not node.goal_reached
+        tf.available = False
+        clock[0] += 0.3
+        assert decide_at((1.5, 0.0, 0.0)) == ""  # within 0.5 s: still driving to the last goal
+        clock[0] += 0.4
+        reason = decide_at((1.5, 0.0, 0.0))
+        assert reason == "no transform map -> odom for the goal for more than 0.5 s", reason
+        assert any("TF has no transform map -> odom (fake, gone)" in text for _, text in log.lines)
+        tf.available = True  # back: drives again
+        clock[0] += 0.1
+        assert decide_at((1.5, 0.0, 0.0)) == ""

@@ -103,6 +103,14 @@ PARAMS = [
     ParamSpec(
         "tf_timeout", 0.1, "longest wait (s) for the TF of a goal in another frame", 0.0, 10.0
     ),
+    ParamSpec(
+        "tf_stale_timeout",
+        1.0,
+        "a goal in another frame is re-transformed at every decision; without a transform for longer "
+        "than this (s), zero commands until TF is back",
+        0.0,
+        3600.0,
+    ),
     ParamSpec("base_frame", "base_link", "frame id of TwistStamped commands"),
     ParamSpec(
         "below_min_is_obstacle",
@@ -191,7 +199,9 @@ class PolicyNode(Node):
             TURN_LEFT: (0.0, sim.robot.turn_step * rate),
             TURN_RIGHT: (0.0, -sim.robot.turn_step * rate),
         }
-        self.goal: tuple[float, float] | None = None
+        self.goal: tuple[float, float] | None = None  # in odom_frame
+        self.goal_source: tuple[tuple[float, float], str] | None = None  # as given, in another frame
+        self.goal_tf_time = -math.inf  # node clock (s) of its last successful transform
         self.goal_reached = False
         self.scan: LaserScan | None = None
         self.scan_rx = -math.inf  # node-clock receipt times (s): robust to robot/PC clock offsets
@@ -204,7 +214,9 @@ class PolicyNode(Node):
         self.last_command: tuple[float, float] = (0.0, 0.0)
         self.last_reason = ""
         self.transforms: TransformSource | None
-        self.transforms, self.no_tf_reason = make_transform_source(self, p["tf_timeout"])
+        self.transforms, self.no_tf_reason = make_transform_source(
+            self, p["tf_timeout"], max_age=p["tf_stale_timeout"]
+        )
 
         # Goal readers first: the executor then serves a goal before a scan that arrived with it.
         self.create_subscription(PoseStamped, p["goal_topic"], self._on_goal, qos.LATCHED)
@@ -278,14 +290,37 @@ class PolicyNode(Node):
                 self.get_logger().error(f"goal rejected: it is in frame '{frame}': {exc}")
                 return
             via = f" (({given[0]:.2f}, {given[1]:.2f}) in {frame}, by TF)"
-        if self.goal is not None and abs(x - self.goal[0]) < 1e-6 and abs(y - self.goal[1]) < 1e-6:
+        same_source = frame != odom and self.goal_source == (given, frame)
+        if same_source or (
+            self.goal is not None and abs(x - self.goal[0]) < 1e-6 and abs(y - self.goal[1]) < 1e-6
+        ):
             return  # the same goal again (both goal readers, or a republish)
         self.goal = (x, y)
+        # a goal in map (say) stays where it is in map as localization corrects the odometry
+        self.goal_source = None if frame == odom else (given, frame)
+        self.goal_tf_time = self._now()
         self.goal_reached = False
         self.policy.reset()
         self.get_logger().info(f"new goal ({x:.2f}, {y:.2f}) in {odom}{via}")
         if self.p["trigger"] == "scan" and self._scan_pending():
             self.step()  # the scan that was waiting for a goal
+
+    def _track_goal(self, now: float) -> bool:
+        """Move the goal given in another frame into odom_frame with the latest transform;
+        False once none has come for longer than tf_stale_timeout (the last one is kept
+        until then)."""
+        assert self.goal_source is not None and self.transforms is not None
+        given, frame = self.goal_source
+        odom = self.p["odom_frame"]
+        try:
+            self.goal = goal_in_frame(given, frame, odom, self.transforms.lookup(odom, frame, None))
+        except FrameError as exc:
+            stale = now - self.goal_tf_time > self.p["tf_stale_timeout"]
+            if stale:
+                self.get_logger().warning(f"goal: {exc}", throttle_duration_sec=WARN_EVERY)
+            return not stale
+        self.goal_tf_time = now
+        return True
 
     def _on_odom(self, msg: Odometry) -> None:
         self.odom_rx = self._now()
@@ -344,6 +379,12 @@ class PolicyNode(Node):
         timeout = self.p["scan_timeout"]
         if self.goal is None:
             return 0.0, 0.0, "no goal yet"
+        if self.goal_source is not None and not self._track_goal(now):
+            given, frame = self.goal_source
+            return 0.0, 0.0, (
+                f"no transform {frame} -> {self.p['odom_frame']} for the goal for more than "
+                f"{self.p['tf_stale_timeout']:g} s"
+            )
         if self.scan is None or now - self.scan_rx > timeout:
             return 0.0, 0.0, f"no scan for more than {timeout:g} s"
         if self.odom_error:

@@ -20,11 +20,12 @@ class Tf2TransformSource:
     """tf2_ros.Buffer filled by a TransformListener on its own thread, so a lookup that
     waits up to ``timeout`` s for a transform does not block the TF subscription."""
 
-    def __init__(self, node: Any, timeout: float) -> None:
+    def __init__(self, node: Any, timeout: float, max_age: float = 0.0) -> None:
         import tf2_ros
 
         self.node = node
         self.timeout = float(timeout)
+        self.max_age = float(max_age)  # > 0: a latest transform older than this counts as none
         self.buffer = tf2_ros.Buffer()
         self.listener = tf2_ros.TransformListener(self.buffer, node, spin_thread=True)
 
@@ -45,14 +46,24 @@ class Tf2TransformSource:
             raise FrameError(
                 f"TF has no transform {source_frame} -> {target_frame} at {at} ({type(exc).__name__}: {exc})"
             ) from None
+        static = (t.header.stamp.sec, t.header.stamp.nanosec) == (0, 0)  # a chain of static transforms
+        if stamp is None and self.max_age > 0.0 and not static:
+            taken = Time.from_msg(t.header.stamp, clock_type=clock_type)
+            age = (self.node.get_clock().now() - taken).nanoseconds
+            if age * 1e-9 > self.max_age:  # tf2 keeps answering with the last one it got
+                raise FrameError(
+                    f"the latest transform {source_frame} -> {target_frame} is {age * 1e-9:.1f} s old"
+                )
         tr, q = t.transform.translation, t.transform.rotation
         return planar_transform((tr.x, tr.y, tr.z), (q.x, q.y, q.z, q.w))
 
 
-def make_transform_source(node: Any, timeout: float) -> tuple[TransformSource | None, str]:
+def make_transform_source(
+    node: Any, timeout: float, max_age: float = 0.0
+) -> tuple[TransformSource | None, str]:
     """A tf2_ros source, or (None, why not) when tf2_ros is not importable."""
     try:
         import tf2_ros  # noqa: F401
     except ImportError as exc:
         return None, f"tf2_ros is not importable ({exc})"
-    return Tf2TransformSource(node, timeout), ""
+    return Tf2TransformSource(node, timeout, max_age), ""
