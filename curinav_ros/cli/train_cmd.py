@@ -113,25 +113,17 @@ def run(args: argparse.Namespace) -> int:
         config.validate("command line")
         # Fail here, with the map's own error, rather than in every worker.
         load_map(config.run.map)
+    options = {
+        "resume": args.resume,
+        "total_env_steps": args.steps,
+        "progress": not args.quiet,
+        "overwrite": args.overwrite,
+    }
     try:
         if distributed:
             from curinav_ros.learning.train.distributed import train_distributed
 
-            return train_distributed(
-                config,
-                out,
-                resume=args.resume,
-                total_env_steps=args.steps,
-                progress=not args.quiet,
-                overwrite=args.overwrite,
-            )
-        return train(
-            config,
-            out,
-            resume=args.resume,
-            total_env_steps=args.steps,
-            progress=not args.quiet,
-            overwrite=args.overwrite,
-        )
+            return train_distributed(config, out, **options)
+        return train(config, out, **options)
     except TrainingError as exc:
         raise ConfigError(str(exc)) from None
