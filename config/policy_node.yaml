@@ -26,6 +26,10 @@ policy_node:
     # decision's velocity within the profile's acceleration limits; 0 = one command per decision
     # ([0, 1000])
     control_rate_hz: 20.0
+    # with a robot profile: the safety shield slows forward commands near readings ahead and cuts
+    # those it could not stop in time, and turns that would sweep the body into a reading; false
+    # turns it off (a warning at start)
+    safety: true
     # timer: act at rate_hz; scan: act once per new scan (lockstep sim) (timer | scan)
     trigger: "timer"
     # stop when this close (m) to the goal ([0, 100])

@@ -812,3 +812,47 @@ def test_a_goal_in_map_is_re_transformed_at_every_decision_and_stale_tf_stops_th
         tf.available = True  # back: drives again
         clock[0] += 0.1
         assert decide_at((1.5, 0.0, 0.0)) == ""
+
+
+class Capture:
+    """Stands in for a publisher: keeps what is published."""
+
+    def __init__(self) -> None:
+        self.msgs: list[Any] = []
+
+    def publish(self, msg: Any) -> None:
+        self.msgs.append(msg)
+
+
+def test_the_safety_shield_cuts_a_forward_command_at_a_wall_and_says_so(model: Path) -> None:
+    """robot:=turtlebot3_burger (shield on by default): at full speed, a wall 5.5 cm ahead of the
+    body (within the 6.2 cm it needs to stop from 0.22 m/s; beyond the LDS-01's 0.12 m range_min)
+    cuts the command to zero, then lets it creep at a few mm/s; the interventions are published.
+    Far from walls it drives; with safety:=false it drives into the wall, after a warning."""
+    import json
+
+    def control_ticks(node: Any, wall_m: float, ticks: int = 6) -> list[float]:
+        ranges = np.full(360, np.inf)
+        ranges[175:186] = wall_m  # around 0 rad of a 360-degree scan starting at -pi: ahead
+        node._on_scan(as_received(scan_msg(360, 360.0, 1.0, ranges=ranges.astype(np.float32), range_max=3.5)))
+        node.cmd_pub = Capture()
+        node.target = (0.22, 0.0)  # a forward decision at the Burger's speed
+        node.ramp.linear = 0.22  # and already driving at it
+        for _ in range(ticks):
+            node._on_control()
+        return [command(msg)[0] for msg in node.cmd_pub.msgs]
+
+    front = 0.037 + 0.032  # the Burger's front edge ahead of its laser (profile: x = 0.037, laser -0.032)
+    with in_process_node(model=str(model), robot="turtlebot3_burger") as node:
+        node.safety_pub = Capture()
+        sent = control_ticks(node, front + 0.055)
+        assert sent[0] == 0.0 and all(0.0 <= v < 0.01 for v in sent[1:]), sent
+        records = [json.loads(msg.data) for msg in node.safety_pub.msgs]
+        assert [r["intervention"] for r in records] == ["stop"] + ["slow"] * 5
+        assert records[-1]["count"] == 6 and records[0]["wanted"][0] == pytest.approx(0.22)
+        assert records[0]["clearance"] == pytest.approx(0.055, abs=0.002)
+        far = control_ticks(node, 3.0)
+        assert far == pytest.approx([0.22] * 6)
+    with in_process_node(model=str(model), robot="turtlebot3_burger", safety=False) as node:
+        assert node.shield is None
+        assert control_ticks(node, front + 0.055) == pytest.approx([0.22] * 6)

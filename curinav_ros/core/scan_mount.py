@@ -33,6 +33,17 @@ def _wrap(a: np.ndarray) -> np.ndarray:
     return (a + math.pi) % (2 * math.pi) - math.pi
 
 
+def reading_points(
+    ranges: np.ndarray, angle_min: float, angle_increment: float, mount: LaserMount
+) -> tuple[np.ndarray, np.ndarray]:
+    """(x, y) in base_link of the point each reading hit, taking every finite reading
+    as a hit at its range (a non-finite one: the laser's own position)."""
+    r = np.asarray(ranges, dtype=np.float64)
+    theta = angle_min + angle_increment * np.arange(r.shape[0]) + mount.yaw
+    finite = np.where(np.isfinite(r), r, 0.0)
+    return mount.x + finite * np.cos(theta), mount.y + finite * np.sin(theta)
+
+
 def mount_points(
     ranges: np.ndarray,
     angle_min: float,
@@ -40,12 +51,8 @@ def mount_points(
     mount: LaserMount,
 ) -> tuple[np.ndarray, np.ndarray]:
     """(direction rad in [-pi, pi), distance m) from base_link's origin of the point
-    each reading hit, taking every finite reading as a hit at its range."""
-    r = np.asarray(ranges, dtype=np.float64)
-    theta = angle_min + angle_increment * np.arange(r.shape[0]) + mount.yaw
-    finite = np.where(np.isfinite(r), r, 0.0)
-    px = mount.x + finite * np.cos(theta)
-    py = mount.y + finite * np.sin(theta)
+    each reading hit (``reading_points``)."""
+    px, py = reading_points(ranges, angle_min, angle_increment, mount)
     return _wrap(np.arctan2(py, px)), np.hypot(px, py)
 
 

@@ -24,6 +24,7 @@ command would be a simulator step).
 
 from __future__ import annotations
 
+import json
 import math
 from typing import Any
 
@@ -32,7 +33,7 @@ from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import LaserScan
-from std_msgs.msg import Float32MultiArray
+from std_msgs.msg import Float32MultiArray, String
 
 from curinav_ros.core.config import ConfigError, RobotConfig, TaskConfig
 from curinav_ros.core.frames import FrameError, goal_in_frame, lookup_stamp
@@ -41,6 +42,7 @@ from curinav_ros.core.observation import make_observation
 from curinav_ros.core.robots import RobotProfile, load_profile
 from curinav_ros.core.scan_adapter import ScanAdapter, ScanAdapterConfig, ScanError, ScanGeometry
 from curinav_ros.core.scan_mount import reproject_scan
+from curinav_ros.core.shield import SafetyShield, ShieldResult, scan_points
 from curinav_ros.core.world import FORWARD, TURN_LEFT, TURN_RIGHT
 from curinav_ros.ros import messages as m
 from curinav_ros.ros import qos
@@ -90,6 +92,13 @@ PARAMS = [
         1000.0,
     ),
     ParamSpec(
+        "safety",
+        True,
+        "with a robot profile: the safety shield slows forward commands near readings ahead and cuts "
+        "those it could not stop in time, and turns that would sweep the body into a reading; false "
+        "turns it off (a warning at start)",
+    ),
+    ParamSpec(
         "trigger",
         "timer",
         "timer: act at rate_hz; scan: act once per new scan (lockstep sim)",
@@ -132,6 +141,7 @@ TOPICS = [
     ("sub", "goal_pose", "geometry_msgs/PoseStamped", "two readers: transient local + volatile (RViz)"),
     ("pub", "cmd_vel", "geometry_msgs/Twist[Stamped]", qos.DESCRIPTIONS["COMMAND"]),
     ("pub", "policy_state", "std_msgs/Float32MultiArray", qos.DESCRIPTIONS["POLICY_STATE"]),
+    ("pub", "safety", "std_msgs/String (JSON)", qos.DESCRIPTIONS["POLICY_STATE"] + " (interventions)"),
 ]
 
 
@@ -212,6 +222,7 @@ class PolicyNode(Node):
         self.last_acted_stamp = -math.inf
         self.geometry: ScanGeometry | None = None
         self.last_command: tuple[float, float] = (0.0, 0.0)
+        self.last_sent: tuple[float, float] = (0.0, 0.0)  # after the shield
         self.last_reason = ""
         self.transforms: TransformSource | None
         self.transforms, self.no_tf_reason = make_transform_source(
@@ -227,6 +238,18 @@ class PolicyNode(Node):
             TwistStamped if p["stamped"] else Twist, p["cmd_topic"], qos.COMMAND
         )
         self.state_pub = self.create_publisher(Float32MultiArray, "policy_state", qos.POLICY_STATE)
+        # The shield needs the robot's body and its deceleration: a profile.
+        self.shield: SafetyShield | None = None
+        self.shield_points = np.zeros((0, 2))
+        self.interventions = 0
+        if self.profile is not None and p["safety"]:
+            self.shield = SafetyShield(self.profile.footprint, self.profile.limits)
+            self.safety_pub = self.create_publisher(String, "safety", qos.POLICY_STATE)
+        elif self.profile is not None:
+            self.get_logger().warning(
+                "safety:=false: no shield between the policy and the base; it will drive into what "
+                "it does not avoid"
+            )
         # Smoothing: decisions set the target, a faster timer ramps the command toward it.
         self.ramp: VelocityRamp | None = None
         self.target: tuple[float, float] = (0.0, 0.0)
@@ -338,6 +361,9 @@ class PolicyNode(Node):
         self.scan = msg
         self.scan_rx = self._now()
         self._check_geometry(msg)
+        if self.shield is not None:  # once per scan, for every command until the next
+            ranges, amin, _, inc, rmin, rmax = m.scan_fields(msg)
+            self.shield_points = scan_points(ranges, amin, inc, rmin, rmax, self.profile.laser_mount)
         if self.p["trigger"] == "scan" and self._scan_pending():
             self.step()
 
@@ -437,8 +463,30 @@ class PolicyNode(Node):
         self._publish_command(*self.ramp.step(*self.target, 1.0 / self.p["control_rate_hz"]))
 
     def _publish_command(self, linear: float, angular: float) -> None:
+        if self.shield is not None:
+            current = self.ramp.linear if self.ramp is not None else self.last_sent[0]
+            result = self.shield.filter(self.shield_points, linear, angular, current)
+            if self.ramp is not None:  # the ramp follows what is sent
+                self.ramp.linear, self.ramp.angular = result.linear, result.angular
+            if result.intervention:
+                self._on_intervention(result, (linear, angular))
+            linear, angular = result.linear, result.angular
+        self.last_sent = (linear, angular)
         stamp = self.get_clock().now().to_msg()
         self.cmd_pub.publish(m.make_twist(linear, angular, self.p["stamped"], stamp, self.p["base_frame"]))
+
+    def _on_intervention(self, result: ShieldResult, wanted: tuple[float, float]) -> None:
+        self.interventions += 1
+        record = {"intervention": result.intervention, "count": self.interventions,
+                  "clearance": round(result.clearance, 3) if math.isfinite(result.clearance) else None,
+                  "wanted": [round(v, 4) for v in wanted], "sent": [round(result.linear, 4),
+                  round(result.angular, 4)]}  # fmt: skip
+        self.safety_pub.publish(String(data=json.dumps(record)))
+        self.get_logger().warning(
+            f"safety: {result.intervention} ({self.interventions} interventions so far; "
+            f"{result.clearance:.2f} m free ahead)",
+            throttle_duration_sec=WARN_EVERY,
+        )
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,0 +1,91 @@
+"""The safety shield (core/shield.py) against hand-computed stopping distances and sweeps."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from curinav_ros.core.motion import VelocityRamp
+from curinav_ros.core.robots import Footprint, LaserMount, Limits, load_profile
+from curinav_ros.core.shield import SafetyShield, ShieldConfig, scan_points
+
+BOX = Footprint(polygon=((0.1, 0.1), (-0.1, 0.1), (-0.1, -0.1), (0.1, -0.1)))
+LIM = Limits(max_linear_velocity=0.3, max_linear_deceleration=1.0)
+CFG = ShieldConfig(latency_s=0.1, margin_m=0.02, slowdown_m=0.2)
+
+
+def wall_at(x: float) -> np.ndarray:
+    """Points of a wall across the robot's path at distance ``x`` ahead of base_link."""
+    return np.column_stack([np.full(41, x), np.linspace(-0.5, 0.5, 41)])
+
+
+def test_the_stopping_distance_is_latency_plus_braking_plus_margin():
+    shield = SafetyShield(BOX, LIM, CFG)
+    assert shield.stopping_distance(0.3) == pytest.approx(0.3 * 0.1 + 0.09 / 2.0 + 0.02)
+    assert shield.stopping_distance(0.0) == pytest.approx(0.02)
+
+
+@pytest.mark.parametrize(
+    "wall, linear, intervention",
+    [
+        (0.1 + 0.094, 0.0, "stop"),  # clearance 0.094 <= stop 0.095
+        (0.1 + 0.1, 0.3 * (0.1 - 0.095) / 0.2, "slow"),  # 0.005 m into the 0.2 m slowdown
+        (0.1 + 0.095 + 0.2, 0.3, ""),  # at the slowdown's end: full speed
+        (5.0, 0.3, ""),
+    ],
+)
+def test_forward_is_cut_inside_the_stopping_distance_and_slowed_beyond_it(wall, linear, intervention):
+    result = SafetyShield(BOX, LIM, CFG).filter(wall_at(wall), 0.3, 0.0)
+    assert result.intervention == intervention
+    assert result.linear == pytest.approx(linear)
+    assert result.clearance == pytest.approx(wall - 0.1)
+
+
+def test_only_readings_in_the_bodys_path_count():
+    shield = SafetyShield(BOX, LIM, CFG)
+    beside = np.array([[0.12, 0.15], [0.5, -0.11], [-0.3, 0.0]])  # off the corridor, or behind
+    assert shield.filter(beside, 0.3, 0.0).intervention == ""
+    own_mast = np.array([[0.0, 0.05]])  # inside the footprint: the robot itself
+    assert shield.filter(own_mast, 0.3, 0.0).intervention == ""
+    touching_side = np.array([[0.05, 0.1 - 1e-3]])  # just inside the body's width... inside the body
+    assert shield.filter(touching_side, 0.3, 0.0).linear == 0.3  # ignored as the body
+    at_the_front_corner = np.array([[0.105, 0.099]])
+    assert shield.filter(at_the_front_corner, 0.3, 0.0).intervention == "stop"
+
+
+def test_turning_in_place_is_cut_only_when_the_polygon_would_sweep_a_reading():
+    shield = SafetyShield(BOX, LIM, CFG)
+    corner_sweep = math.hypot(0.1, 0.1)
+    near = np.array([[0.0, 0.13]])  # outside the box, inside its sweep (0.141 m)
+    assert 0.13 < corner_sweep
+    assert shield.filter(near, 0.0, 1.0).intervention == "stop"
+    assert shield.filter(near, 0.0, 1.0).angular == 0.0
+    far = np.array([[0.0, 0.15]])
+    assert shield.filter(far, 0.0, 1.0).angular == 1.0
+    disc = SafetyShield(Footprint(radius=0.1), LIM, CFG)  # a disc sweeps nothing new
+    assert disc.filter(np.array([[0.0, 0.101]]), 0.0, 1.0).angular == 1.0
+
+
+def test_scan_points_take_the_mount_and_drop_non_measurements():
+    ranges = np.array([1.0, np.inf, np.nan, 0.05, 2.0])
+    pts = scan_points(ranges, -math.pi / 2, math.pi / 4, 0.12, 3.5, LaserMount(x=-0.032, yaw=0.0))
+    np.testing.assert_allclose(pts, [[-0.032, -1.0], [-0.032, 2.0]], atol=1e-12)  # -90 and +90 deg
+
+
+def test_a_burger_driving_at_a_wall_stops_before_its_front_touches_it():
+    """The Burger profile at top speed, a wall ahead: the shield's command through the velocity
+    ramp (core/motion.py) at 20 Hz, held each period; the body never reaches the wall."""
+    burger = load_profile("turtlebot3_burger")
+    shield = SafetyShield(burger.footprint, burger.limits)
+    ramp = VelocityRamp(burger.limits)
+    dt, x = 0.05, 0.0
+    wall = 1.0
+    for _ in range(400):
+        result = shield.filter(wall_at(wall - x), burger.limits.max_linear_velocity, 0.0, ramp.linear)
+        v, _ = ramp.step(result.linear, 0.0, dt)
+        x += v * dt
+    front = max(p[0] for p in burger.footprint.polygon)
+    assert x + front < wall  # never touched
+    assert wall - (x + front) < 0.1  # and it did drive up to it
