@@ -59,6 +59,7 @@ PARAMS = {
     "action_stale_timeout": 1.0,
     "max_goal_distance": 12.0,
     "feedback_rate_hz": 5.0,
+    "laser_mount": "tf",  # from sim_node's /tf_static, through Tf2TransformSource
 }
 ROOM = (5.0, 4.0)  # an empty room (m): every goal in it is in the open, as the policy is reliable there
 
@@ -338,6 +339,14 @@ def test_sim_node_publishes_tf_and_tf_static_where_tf2_msgs_is_installed(stack: 
         assert (tr.x, tr.y) == (pose.position.x, pose.position.y)
         assert (q.z, q.w) == (pose.orientation.z, pose.orientation.w)
     assert matched >= 10, (matched, len(moving), len(odoms))
+
+
+def test_the_laser_mount_comes_from_tf(stack: Stack) -> None:
+    """laser_mount:=tf: policy_node looks base_link -> the scan's frame up in TF once, here
+    sim_node's /tf_static (the step-mode laser sits at the centre), and drives on it."""
+    line = "laser mount from TF: base_scan at (0, 0) m, 0 rad in base_link"
+    assert stack.policy.wait_log(line, 10.0), stack.policy.log()[-3000:]
+    assert stack.policy.log().count("laser mount from TF") == 1
 
 
 def test_goal_is_reached_with_feedback(stack: Stack) -> None:

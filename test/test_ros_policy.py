@@ -8,6 +8,7 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
+from unittest import mock
 
 import numpy as np
 import pytest
@@ -22,6 +23,7 @@ from curinav_ros.core import world
 from curinav_ros.core.config import SimConfig
 from curinav_ros.core.frames import FrameError, Pose2D, planar_transform
 from curinav_ros.core.observation import make_observation
+from curinav_ros.core.robots import LaserMount
 from curinav_ros.core.scan_adapter import ScanAdapter
 from curinav_ros.model.checkpoint import save_random_policy
 from curinav_ros.resources import default_model_path
@@ -777,6 +779,51 @@ def test_a_scan_from_a_laser_off_the_centre_reaches_the_policy_as_seen_from_the_
         (naive,) = observations_of(node, [scan(at_mount)])
     np.testing.assert_allclose(seen, truth, atol=0.015)  # float32 ranges and 0.25-degree bins
     assert np.abs(naive - truth).mean() > 0.05
+
+    # the same mount from the laser_mount parameter (it overrides the profile's) ...
+    with in_process_node(model=str(model), robot=str(profile), laser_mount="[-0.15, 0.05, 0.1]") as node:
+        (given,) = observations_of(node, [scan(at_mount)])
+    np.testing.assert_array_equal(given, seen)
+    # ... and from TF, base_link -> the scan's frame ("laser"), looked up at the first scan
+    fake = FakeTransforms({})
+    with mock.patch("curinav_ros.ros.policy_node.make_transform_source", lambda *a, **k: (fake, "")):
+        with in_process_node(model=str(model), laser_mount="tf") as node:
+            assert node.mount is None
+            node._on_goal(m.make_goal(3.0, 0.0, m.to_stamp(0.0), "odom"))
+            node._on_odom(m.make_odom(np.zeros(3), 0.0, 0.0, m.to_stamp(1.0), "odom", "base_link"))
+            node._on_scan(as_received(scan(at_mount)))  # no such transform yet: no command
+            linear, angular, reason = node.decide(node._now())
+            assert (linear, angular) == (0.0, 0.0) and fake.asked == [("base_link", "laser", None)]
+            assert reason == (
+                "the laser's mount is not known yet: TF has no transform laser -> base_link (fake)"
+            ), reason
+            fake.table[("base_link", "laser")] = Pose2D(-0.15, 0.05, 0.1)
+            (from_tf,) = observations_of(node, [scan(at_mount), scan(at_mount)])[1:]
+            assert node.mount == LaserMount(-0.15, 0.05, 0.1)
+            assert len(fake.asked) == 2  # once known, not looked up again
+    np.testing.assert_allclose(from_tf, seen, atol=1e-6)
+
+
+@pytest.mark.parametrize(
+    "value, why",
+    [
+        ("1.0, 2.0", "'1.0, 2.0' (three numbers: x, y, yaw)"),
+        ("a, b, c", "(three numbers: x, y, yaw)"),
+        ("2.0, 0, 0", "(2.0, 0.0) (more than 1 m from base_link)"),
+        ("0, 0, 4", "parameter 'laser_mount'.yaw has an invalid value 4.0"),
+        ("nan, 0, 0", "(finite numbers)"),
+    ],
+)
+def test_a_bad_laser_mount_parameter_is_a_startup_error(model: Path, value: str, why: str) -> None:
+    text = startup_error(model=str(model), laser_mount=value)
+    assert text.startswith("parameter 'laser_mount'") and why in text, text
+
+
+def test_a_laser_mount_from_tf_without_tf_is_a_startup_error(model: Path) -> None:
+    no_tf = lambda *a, **k: (None, "tf2_ros is not importable")  # noqa: E731
+    with mock.patch("curinav_ros.ros.policy_node.make_transform_source", no_tf):
+        text = startup_error(model=str(model), laser_mount="tf")
+    assert text == "parameter 'laser_mount' = 'tf' needs TF, and tf2_ros is not importable", text
 
 
 def test_a_goal_in_map_is_re_transformed_at_every_decision_and_stale_tf_stops_the_robot(model: Path) -> None:

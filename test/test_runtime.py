@@ -128,6 +128,11 @@ def test_a_mounted_laser_is_reprojected() -> None:
     beams = centre.laser.num_beams
     middle = slice(beams // 2 - 5, beams // 2 + 5)
     np.testing.assert_allclose(a[:beams][middle], b[:beams][middle], atol=0.02 / 7.0)
+    later = Navigator.load()  # the same mount set after loading; an all-zero one is the centre
+    later.set_laser_mount(LaserMount(x=-0.2))
+    np.testing.assert_array_equal(later.observation(np.minimum(from_laser, 30.0 + 1), *args), b)
+    later.set_laser_mount(LaserMount())
+    assert later.mount is None
 
 
 def test_load_takes_the_bundled_default_and_a_path(tmp_path: Path) -> None:

@@ -156,13 +156,38 @@ def validate_profile(profile: RobotProfile, where: str) -> None:
             raise bad("footprint.polygon", fp.polygon, "base_link's origin must lie inside the body")
     elif not (math.isfinite(fp.radius) and fp.radius > 0):
         raise bad("footprint.radius", fp.radius, "> 0, or give footprint.polygon")
-    m = profile.laser_mount
+    check_laser_mount(profile.laser_mount, f"{where}: laser_mount")
+
+
+def check_laser_mount(mount: LaserMount, name: str) -> None:
+    """ConfigError naming ``name`` (where the mount came from) and the value when the mount
+    cannot be a laser on this robot."""
+
+    def bad(field_: str, value: Any, why: str) -> ConfigError:
+        return ConfigError(f"{field_} has an invalid value {value!r} ({why})")
+
+    m = mount
     if not all(math.isfinite(v) for v in (m.x, m.y, m.yaw)):
-        raise bad("laser_mount", (m.x, m.y, m.yaw), "finite numbers")
+        raise bad(name, (m.x, m.y, m.yaw), "finite numbers")
     if math.hypot(m.x, m.y) > MAX_MOUNT_OFFSET_M:
-        raise bad("laser_mount", (m.x, m.y), f"more than {MAX_MOUNT_OFFSET_M:g} m from base_link")
+        raise bad(name, (m.x, m.y), f"more than {MAX_MOUNT_OFFSET_M:g} m from base_link")
     if abs(m.yaw) > math.pi:
-        raise bad("laser_mount.yaw", m.yaw, "in [-pi, pi] rad")
+        raise bad(f"{name}.yaw", m.yaw, "in [-pi, pi] rad")
+
+
+def parse_laser_mount(text: str, name: str) -> LaserMount:
+    """``"x, y, yaw"`` (metres, radians; brackets and spaces allowed, as nav2 writes a
+    footprint) as a checked LaserMount; ConfigError naming ``name`` and the text otherwise."""
+    parts = [p for p in text.strip().strip("[]").replace(",", " ").split()]
+    try:
+        values = [float(p) for p in parts]
+    except ValueError:
+        values = []
+    if len(values) != 3:
+        raise ConfigError(f"{name} has an invalid value {text!r} (three numbers: x, y, yaw)")
+    mount = LaserMount(*values)
+    check_laser_mount(mount, name)
+    return mount
 
 
 # -- polygon geometry ----------------------------------------------------------

@@ -40,7 +40,13 @@ from curinav_ros.core.config import ConfigError, RobotConfig, TaskConfig
 from curinav_ros.core.control import Command, MotionController
 from curinav_ros.core.frames import FrameError, goal_in_frame, lookup_stamp
 from curinav_ros.core.motion import VelocityRamp
-from curinav_ros.core.robots import LaserMount, RobotProfile, load_profile
+from curinav_ros.core.robots import (
+    LaserMount,
+    RobotProfile,
+    check_laser_mount,
+    load_profile,
+    parse_laser_mount,
+)
 from curinav_ros.core.scan_adapter import ScanAdapterConfig, ScanError, ScanGeometry
 from curinav_ros.core.shield import SafetyShield, ShieldResult
 from curinav_ros.core.world import FORWARD, TURN_LEFT
@@ -126,7 +132,16 @@ PARAMS = [
         0.0,
         3600.0,
     ),
-    ParamSpec("base_frame", "base_link", "frame id of TwistStamped commands"),
+    ParamSpec(
+        "base_frame", "base_link", "the robot's base frame: TwistStamped commands' frame id; laser_mount's"
+    ),
+    ParamSpec(
+        "laser_mount",
+        "",
+        "the laser's pose in base_frame, its scans re-projected to the centre: '' = the robot profile's "
+        "(the centre without one); 'x, y, yaw' (m, m, rad) = this one; 'tf' = TF's base_frame -> the "
+        "scan's frame_id, looked up at the first scan (needs tf2_ros)",
+    ),
     ParamSpec(
         "below_min_is_obstacle",
         ScanAdapterConfig().below_min_is_obstacle,
@@ -218,10 +233,17 @@ class PolicyNode(Node):
         p = declare_parameters(self, PARAMS)
         self.p = p
         self.profile = robot_profile(p["robot"])  # a bad profile fails before torch loads
+        self.transforms: TransformSource | None
+        self.transforms, self.no_tf_reason = make_transform_source(
+            self, p["tf_timeout"], max_age=p["tf_stale_timeout"]
+        )
+        mount = self._given_mount()
+        self.mount_frame: str | None = None  # laser_mount:=tf: the scan frame looked up, once known
+        self.mount_error = "no scan yet"
         try:
             self.navigator = load_navigator(
                 p["model"],
-                self.profile.laser_mount if self.profile is not None else None,
+                mount,
                 below_min_is_obstacle=self._below_min_is_obstacle(),
                 max_hold_scans=p["max_hold_scans"],
                 range_max_is_no_return=p["range_max_is_no_return"],
@@ -230,7 +252,7 @@ class PolicyNode(Node):
         except ValueError as exc:  # CheckpointError and the ONNX runtime's errors name the file
             raise StartupError(f"cannot load model: {exc}") from None
         nav = self.navigator
-        self.policy, self.adapter, self.laser, self.mount = nav.policy, nav.adapter, nav.laser, nav.mount
+        self.policy, self.adapter, self.laser = nav.policy, nav.adapter, nav.laser
         rate = decision_rate(self.profile, p["rate_hz"], nav.sim_config.robot)
         self.rate_hz = rate
         self.velocities = nav.velocities(rate)
@@ -248,10 +270,6 @@ class PolicyNode(Node):
         self.geometry: ScanGeometry | None = None
         self.last_command: tuple[float, float] = (0.0, 0.0)
         self.last_reason = ""
-        self.transforms: TransformSource | None
-        self.transforms, self.no_tf_reason = make_transform_source(
-            self, p["tf_timeout"], max_age=p["tf_stale_timeout"]
-        )
 
         # Goal readers first: the executor then serves a goal before a scan that arrived with it.
         self.create_subscription(PoseStamped, p["goal_topic"], self._on_goal, qos.LATCHED)
@@ -299,10 +317,56 @@ class PolicyNode(Node):
             f"{self.velocities[FORWARD][0]:.3g} m/s, turns {self.velocities[TURN_LEFT][1]:.3g} rad/s"
             + (
                 f"; scans re-projected from the laser at ({self.mount.x:g}, {self.mount.y:g}) m, "
-                f"{self.mount.yaw:g} rad in base_link"
+                f"{self.mount.yaw:g} rad in {p['base_frame']}"
                 if self.mount is not None
+                else f"; the laser's mount from TF ({p['base_frame']} -> the scan's frame)"
+                if self.mount_from_tf
                 else ""
             )
+        )
+
+    @property
+    def mount(self) -> LaserMount | None:
+        """The laser's pose in base_frame the scans are re-projected from (None: the centre)."""
+        return self.navigator.mount
+
+    @property
+    def mount_from_tf(self) -> bool:
+        return self.p["laser_mount"].strip().lower() == "tf"
+
+    def _given_mount(self) -> LaserMount | None:
+        """The laser_mount parameter's mount, else the profile's; None for TF (known at the
+        first scan) and without either."""
+        text = self.p["laser_mount"].strip()
+        if self.mount_from_tf:
+            if self.transforms is None:
+                raise StartupError(f"parameter 'laser_mount' = 'tf' needs TF, and {self.no_tf_reason}")
+            return None
+        if text:
+            try:
+                return parse_laser_mount(text, "parameter 'laser_mount'")
+            except ConfigError as exc:
+                raise StartupError(str(exc)) from None
+        return self.profile.laser_mount if self.profile is not None else None
+
+    def _mount_from_tf(self, frame: str) -> None:
+        """laser_mount:=tf: the mount of the laser whose scans come in ``frame``, looked up
+        once per frame (a mount does not move); until then decide() gives zero commands."""
+        if frame == self.mount_frame:
+            return
+        base = self.p["base_frame"]
+        try:
+            assert self.transforms is not None
+            pose = self.transforms.lookup(base, frame, None)
+            mount = LaserMount(pose.x, pose.y, pose.yaw)
+            check_laser_mount(mount, f"the transform {base} -> {frame}")
+        except (FrameError, ConfigError) as exc:
+            self.mount_frame, self.mount_error = None, str(exc)
+            return
+        self.navigator.set_laser_mount(mount)
+        self.mount_frame = frame
+        self.get_logger().info(
+            f"laser mount from TF: {frame} at ({mount.x:.4g}, {mount.y:.4g}) m, {mount.yaw:.4g} rad in {base}"
         )
 
     # the control loop's state, as attributes of the node
@@ -440,11 +504,12 @@ class PolicyNode(Node):
         self.scan_rx = self._now()
         self.diagnostics.on_scan()
         self._check_geometry(msg)
+        if self.mount_from_tf:
+            self._mount_from_tf(msg.header.frame_id)
         if self.shield is not None:  # once per scan, for every command until the next
             ranges, amin, _, inc, rmin, rmax = m.scan_fields(msg)
-            self.controller.set_scan(
-                ranges, amin, inc, rmin, rmax, self.profile.laser_mount, self.p["range_max_is_no_return"]
-            )
+            no_return = self.p["range_max_is_no_return"]
+            self.controller.set_scan(ranges, amin, inc, rmin, rmax, self.mount, no_return)
         if self.p["trigger"] == "scan" and self._scan_pending():
             self.step()
 
@@ -498,6 +563,8 @@ class PolicyNode(Node):
             )
         if self.scan is None or now - self.scan_rx > timeout:
             return 0.0, 0.0, f"no scan for more than {timeout:g} s"
+        if self.mount_from_tf and self.mount_frame is None:
+            return 0.0, 0.0, f"the laser's mount is not known yet: {self.mount_error}"
         if self.odom_error:
             return 0.0, 0.0, f"bad odometry: {self.odom_error}"
         if self.pose is None or now - self.odom_rx > timeout:

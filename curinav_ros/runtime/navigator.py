@@ -66,8 +66,8 @@ class Navigator:
                 range_max_is_no_return=range_max_is_no_return,
             ),
         )
-        zero = laser_mount is None or (laser_mount.x, laser_mount.y, laser_mount.yaw) == (0.0, 0.0, 0.0)
-        self.mount: LaserMount | None = None if zero else laser_mount
+        self.mount: LaserMount | None = None
+        self.set_laser_mount(laser_mount)
         self.goal_tolerance = sim.task.goal_radius if goal_tolerance is None else float(goal_tolerance)
         self.reset_on_new_goal = reset_on_new_goal
         self.last_scan: AdaptedScan | None = None  # the latest step's adapted scan
@@ -112,6 +112,12 @@ class Navigator:
     @property
     def last_value(self) -> float:
         return self.policy.last_value
+
+    def set_laser_mount(self, mount: LaserMount | None) -> None:
+        """The laser's pose in base_link from now on (None or all zero: at the centre), for a
+        mount known only once the robot runs (policy_node's ``laser_mount:=tf``)."""
+        zero = mount is None or (mount.x, mount.y, mount.yaw) == (0.0, 0.0, 0.0)
+        self.mount = None if zero else mount
 
     # -- episodes ---------------------------------------------------------------
     def reset(self) -> None:
