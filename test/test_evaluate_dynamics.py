@@ -14,6 +14,7 @@ import pytest
 import torch
 from conftest import box
 
+from curinav_ros.core.continuous import DynamicsConfig
 from curinav_ros.core.maps import OccupancyMap
 from curinav_ros.core.robots import load_profile
 from curinav_ros.core.task import Episode
@@ -156,3 +157,30 @@ def test_held_out_maps_get_family_and_suite_rows() -> None:
         assert rows["heldout (3 maps)"][key] == pytest.approx(sum(r[key] for r in maps) / 3)
         assert rows["heldout/rooms* (2 maps)"][key] == pytest.approx((maps[0][key] + maps[2][key]) / 2)
     assert "| heldout (3 maps) | 6 |" in report.markdown()
+
+
+def test_a_start_that_puts_the_body_in_a_wall_is_not_a_collision(forward: tuple) -> None:
+    """The Waffle Pi's body reaches 0.2 m behind its centre: backed 0.12 m from a wall, it starts
+    in it (an episode drawn for a smaller body). That episode ends at once as a failure marked
+    start_in_wall, not a collision; the robot in the open beside it drives as usual."""
+    from curinav_ros.learning.eval.dynamics import DynamicsReport, DynamicsResult
+
+    model, sim = forward
+    room = OccupancyMap("room", box(3.0, 3.0, 0.1, 0.05), 0.05, (0.0, 0.0), "room.yaml")
+    wall = 0.1  # the left wall's inner face (x, m)
+    episodes = [Episode(wall + 0.12, 1.5, 0.0, 2.5, 1.5), Episode(1.5, 1.5, 0.0, 2.5, 1.5)]
+    short = replace(sim, task=replace(sim.task, max_steps_eval=10))
+    result = evaluate_dynamics(model, short, room, episodes, load_profile("turtlebot3_waffle_pi"))  # type: ignore[arg-type]
+    assert result.start_in_wall is not None and result.start_in_wall.tolist() == [True, False]
+    assert result.collision.tolist() == [False, False] and not result.success[0], result.summary()
+    assert result.path_length[0] == 0.0 and result.path_length[1] > 0.1
+    merged = DynamicsResult.merged("both", [result, result])
+    assert merged.start_in_wall is not None and merged.start_in_wall.sum() == 2
+    # the burger (0.1 m behind its centre) fits the same start
+    burger = evaluate_dynamics(model, short, room, episodes, load_profile(PROFILE))  # type: ignore[arg-type]
+    assert burger.start_in_wall is not None and not burger.start_in_wall.any()
+    assert burger.path_length[0] > 0.1
+    report = DynamicsReport("m.pt", "turtlebot3_waffle_pi", 4.0, LoopSettings(), DynamicsConfig(), 10,
+                            start_in_wall={"room": (1, 2)})  # fmt: skip
+    assert "puts this robot's body in a wall" in report.markdown() and "room: 1 of 2" in report.markdown()
+    assert report.to_dict()["start_in_wall"] == {"room": [1, 2]}

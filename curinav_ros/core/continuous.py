@@ -183,6 +183,7 @@ class ContinuousSim:
         self.done = np.ones(b, dtype=bool)
         self.reached = np.zeros(b, dtype=bool)
         self.collided = np.zeros(b, dtype=bool)
+        self.start_in_wall = np.zeros(b, dtype=bool)  # collided at the start pose, before any motion
         self.timed_out = np.zeros(b, dtype=bool)
         self.driven = np.zeros(b)  # m of true path in the current episode
         self._rngs = [np.random.default_rng() for _ in range(b)]
@@ -222,7 +223,8 @@ class ContinuousSim:
 
     def set_episode(self, i: int, ep: Episode) -> None:
         """Robot ``i`` at rest at the episode's start; odometry starts at the true pose. A
-        start where the body already touches a wall counts as a collision at once. Its time
+        start where the body already touches a wall counts as a collision at once (and is
+        marked in ``start_in_wall``: the episode does not fit this body). Its time
         cap is ``max_time_s`` (``time_cap[i]`` may then set one of the episode's own)."""
         self.time_cap[i] = self.max_time_s
         self.pose[i] = self.odom[i] = (ep.x, ep.y, ep.heading)
@@ -232,7 +234,7 @@ class ContinuousSim:
         self.start_time[i] = self.time
         self.driven[i] = 0.0
         self.reached[i] = self.timed_out[i] = False
-        self.collided[i] = self._touches(ep.x, ep.y, ep.heading)
+        self.collided[i] = self.start_in_wall[i] = self._touches(ep.x, ep.y, ep.heading)
         self.done[i] = bool(self.collided[i])
 
     def set_goal(self, i: int, goal_x: float, goal_y: float) -> None:

@@ -15,7 +15,9 @@ scan. The base (``core/continuous.py``) follows within the profile's limits at
 a 10 ms physics step, with the dynamics' latency and odometry errors; an episode
 ends when the true centre is within the task's goal radius (success), when the
 footprint touches a wall (collision) or after max_steps decisions' time
-(timeout).
+(timeout). A start pose where the profile's body is already in a wall (an
+episode drawn for the smaller body the policy was trained with) ends at once;
+it is counted as a failure and reported apart, not as a collision.
 """
 
 from __future__ import annotations
@@ -66,6 +68,8 @@ class DynamicsResult:
     sim_seconds: float = 0.0  # robot-seconds simulated (sum of the episodes' durations)
     extra: dict[str, float] = field(default_factory=dict)
     bad_scans: np.ndarray | None = None  # decisions held (zero command) for a scan with no usable reading
+    # episodes whose start pose puts the body in a wall: ended at once, failures, not collisions
+    start_in_wall: np.ndarray | None = None
 
     def summary(self) -> dict[str, float]:
         ok = self.success
@@ -87,6 +91,8 @@ class DynamicsResult:
         return cls(
             map=name, **{k: np.concatenate([getattr(r, k) for r in results]) for k in arrays},
             decision_rate_hz=results[0].decision_rate_hz, sim_seconds=sum(r.sim_seconds for r in results),
+            start_in_wall=np.concatenate([r.start_in_wall if r.start_in_wall is not None
+                                          else np.zeros(r.success.size, dtype=bool) for r in results]),
         )  # fmt: skip
 
 
@@ -197,11 +203,13 @@ def evaluate_dynamics(
             if progress is not None:
                 progress(int(ended.sum()), n)
     interventions = np.array([c.interventions for c in controllers], dtype=np.int64)
+    # a body that starts in a wall did not collide: the episode was drawn for another body
     return DynamicsResult(
-        map=str(map_), success=sim.reached.copy(), collision=sim.collided.copy(),
+        map=str(map_), success=sim.reached.copy(), collision=sim.collided & ~sim.start_in_wall,
         timeout=sim.timed_out.copy(), time_s=result_time, path_length=sim.driven.copy(),
         geodesic=np.asarray(geodesic, dtype=np.float64), interventions=interventions,
         decision_rate_hz=rate, sim_seconds=float(result_time.sum()), bad_scans=bad_scans,
+        start_in_wall=sim.start_in_wall.copy(),
     )  # fmt: skip
 
 
@@ -223,6 +231,8 @@ class DynamicsReport:
     step_cap_per_geodesic: float = 0.0  # k of the distance-scaled cap (--max-steps auto), 0 = fixed
     # map -> (decisions, episodes) held for a scan with no usable reading (none: not in the report)
     bad_scans: dict[str, tuple[int, int]] = field(default_factory=dict)
+    # map -> (episodes that start with the body in a wall, episodes) (none: not in the report)
+    start_in_wall: dict[str, tuple[int, int]] = field(default_factory=dict)
     goal_distance: tuple[float, float] | None = None  # m, the episodes' geodesic range
 
     def markdown(self) -> str:
@@ -256,6 +266,13 @@ class DynamicsReport:
                 "\nDecisions held with a zero command for a scan with no usable reading in the model's "
                 f"field of view (as policy_node does): {held}."
             )
+        if self.start_in_wall:
+            blocked = "; ".join(f"{m}: {k} of {e}" for m, (k, e) in self.start_in_wall.items())
+            lines.append(
+                "\nEpisodes whose start pose puts this robot's body in a wall (drawn for the smaller "
+                f"body the policy was trained with): {blocked}. They end at once and count as failures, "
+                "not as collisions."
+            )
         tail = (
             f"\n\n{self.sim_seconds:.0f} robot-seconds simulated in {self.wall_s:.0f} s wall "
             f"({self.sim_seconds / max(self.wall_s, TIME_EPS):.1f} x real time)."
@@ -274,6 +291,8 @@ class DynamicsReport:
             extra["step_cap_per_geodesic"] = self.step_cap_per_geodesic
         if self.goal_distance is not None:
             extra["goal_distance_m"] = list(self.goal_distance)
+        if self.start_in_wall:
+            extra["start_in_wall"] = {m: list(v) for m, v in self.start_in_wall.items()}
         return {
             "checkpoint": self.checkpoint, "profile": self.profile, "decision_rate_hz": self.decision_rate_hz,
             "control_rate_hz": self.loop.control_rate_hz, "safety": self.loop.safety,
@@ -329,6 +348,8 @@ def evaluate_checkpoint_dynamics(
                                    stored_geodesics(name, test_set), step_progress)  # fmt: skip
         report.rows.append({"map": name, **result.summary()})
         report.sim_seconds += result.sim_seconds
+        if result.start_in_wall is not None and result.start_in_wall.any():
+            report.start_in_wall[name] = (int(result.start_in_wall.sum()), int(result.start_in_wall.size))
         if result.bad_scans is not None and result.bad_scans.any():
             report.bad_scans[name] = (int(result.bad_scans.sum()), int((result.bad_scans > 0).sum()))
         results.append((name, result))
