@@ -10,6 +10,7 @@ format version, or another architecture / observation size.
 
 from __future__ import annotations
 
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
@@ -21,6 +22,7 @@ from curinav_ros.core.observation import observation_size
 from curinav_ros.model.config import TrainConfig
 from curinav_ros.model.networks import ICM, ActorCritic
 from curinav_ros.model.specs import IcmSpec, NetworkSpec, model_specs, spec_from_dict
+from curinav_ros.resources import bundled_model_path
 
 FORMAT = "curinav-checkpoint"
 VERSION = 1
@@ -132,6 +134,13 @@ def _check_state(path: Path, name: str, model: torch.nn.Module, state: Any) -> N
             raise CheckpointError(f"{path}: '{name}.{key}' holds NaN or infinite weights")
 
 
+def network_differences(spec: NetworkSpec, data: dict[str, Any]) -> list[str]:
+    """The fields of a loaded checkpoint's network spec that differ from ``spec``, the
+    network a config builds (empty: the checkpoint's weights fit it)."""
+    built, theirs = spec.to_dict(), data["network_spec"].to_dict()
+    return [k for k in sorted(set(built) | set(theirs)) if built.get(k) != theirs.get(k)]
+
+
 def build_models(data: dict[str, Any]) -> tuple[ActorCritic, ICM | None]:
     """Models with the weights of a validated checkpoint dict."""
     actor_critic = ActorCritic(data["network_spec"])
@@ -141,6 +150,46 @@ def build_models(data: dict[str, Any]) -> tuple[ActorCritic, ICM | None]:
         icm = ICM(data["icm_spec"])
         icm.load_state_dict(data["icm"])
     return actor_critic, icm
+
+
+def init_source(name: str) -> Path:
+    """``run.init_from``: a checkpoint path, or the name of a bundled model."""
+    path = Path(name).expanduser()
+    if path.is_file() or path.suffix or "/" in name:
+        return path
+    return bundled_model_path(name if name.endswith(".pt") else f"{name}.pt")
+
+
+def initial_weights(config: TrainConfig, actor_critic: ActorCritic, icm: ICM | None) -> str:
+    """The weights of ``config.run.init_from`` into the models a new run built from
+    ``config``; returns what was taken (a line for run.log). The checkpoint must hold the
+    network and the observation ``config`` builds; a CheckpointError names what differs."""
+    path = init_source(config.run.init_from)
+    where = f"run.init_from {config.run.init_from!r}"
+    if not path.is_file():
+        raise CheckpointError(f"{where}: no checkpoint file at {path}")
+    data = load_checkpoint(path)
+    differing = network_differences(actor_critic.spec, data)
+    sim, their_sim = config.sim, data["train_config_obj"].sim
+    for section in ("laser", "observation"):
+        ours, other = asdict(getattr(sim, section)), asdict(getattr(their_sim, section))
+        differing += [f"sim.{section}.{k}" for k in sorted(ours) if ours[k] != other.get(k)]
+    if differing:
+        raise CheckpointError(
+            f"{where}: {path} holds another network or observation than this config builds; "
+            f"differing: {', '.join(differing)}"
+        )
+    theirs, their_icm = build_models(data)
+    actor_critic.load_state_dict(theirs.state_dict())
+    taken = "actor-critic"
+    if icm is not None and their_icm is not None and their_icm.spec == icm.spec:
+        icm.load_state_dict(their_icm.state_dict())
+        taken += " and ICM"
+    elif icm is not None:
+        why = "holds none" if their_icm is None else "holds another"
+        taken += f" (ICM from network.init: the checkpoint {why})"
+    steps = int(data["counters"].get("env_steps", 0))
+    return f"initial weights from {path}: {taken}, trained {steps:,} env steps"
 
 
 def save_random_policy(

@@ -239,4 +239,5 @@ def resolve_train_config(name_or_path: str) -> Path:
 
 def load_train_config(name_or_path: str) -> TrainConfig:
     """The training config a command names: a bundled variant or a YAML file, validated."""
-    return TrainConfig.from_yaml(resolve_train_config(name_or_path))
+    path = resolve_train_config(name_or_path)
+    return TrainConfig.from_yaml(path)

@@ -18,7 +18,7 @@ import time
 import traceback
 from collections.abc import Callable
 from contextlib import AbstractContextManager
-from dataclasses import asdict, replace
+from dataclasses import replace
 from multiprocessing.connection import Connection
 from pathlib import Path
 from typing import Protocol
@@ -47,8 +47,11 @@ from curinav_ros.learning.train.worker import SharedTraining, worker_process
 from curinav_ros.model.checkpoint import (
     BEST,
     CHECKPOINT,
+    CheckpointError,
     build_models,
+    initial_weights,
     load_checkpoint,
+    network_differences,
     save_checkpoint,
 )
 from curinav_ros.model.config import TrainConfig
@@ -64,7 +67,6 @@ from curinav_ros.processes import (
     start_children,
     stop_children,
 )
-from curinav_ros.resources import bundled_model_path
 
 CONFIG = "config.yaml"
 
@@ -244,53 +246,6 @@ class LocalWorkers:
         pass
 
 
-def network_differences(shared: SharedTraining, data: dict) -> list[str]:
-    """The fields of a loaded checkpoint's network spec that differ from the network the
-    run's config built into ``shared`` (empty: its weights fit)."""
-    built, theirs = shared.actor_critic.spec.to_dict(), data["network_spec"].to_dict()
-    return [k for k in sorted(set(built) | set(theirs)) if built.get(k) != theirs.get(k)]
-
-
-def init_source(name: str) -> Path:
-    """``run.init_from``: a checkpoint path, or the name of a bundled model."""
-    path = Path(name).expanduser()
-    if path.is_file() or path.suffix or "/" in name:
-        return path
-    return bundled_model_path(name if name.endswith(".pt") else f"{name}.pt")
-
-
-def initialize_from(shared: SharedTraining, config: TrainConfig) -> str:
-    """The weights of ``config.run.init_from`` into the shared models of a new run;
-    returns what was taken (a line for run.log). The checkpoint must hold the network
-    and the observation this config builds; a TrainingError names what differs."""
-    path = init_source(config.run.init_from)
-    where = f"run.init_from {config.run.init_from!r}"
-    if not path.is_file():
-        raise TrainingError(f"{where}: no checkpoint file at {path}")
-    data = load_checkpoint(path)
-    differing = network_differences(shared, data)
-    sim, their_sim = config.sim, data["train_config_obj"].sim
-    for section in ("laser", "observation"):
-        ours, other = asdict(getattr(sim, section)), asdict(getattr(their_sim, section))
-        differing += [f"sim.{section}.{k}" for k in sorted(ours) if ours[k] != other.get(k)]
-    if differing:
-        raise TrainingError(
-            f"{where}: {path} holds another network or observation than this config builds; "
-            f"differing: {', '.join(differing)}"
-        )
-    actor_critic, icm = build_models(data)
-    shared.actor_critic.load_state_dict(actor_critic.state_dict())
-    taken = "actor-critic"
-    if shared.icm is not None and icm is not None and icm.spec == shared.icm.spec:
-        shared.icm.load_state_dict(icm.state_dict())
-        taken += " and ICM"
-    elif shared.icm is not None:
-        why = "holds none" if icm is None else "holds another"
-        taken += f" (ICM from network.init: the checkpoint {why})"
-    steps = int(data["counters"].get("env_steps", 0))
-    return f"initial weights from {path}: {taken}, trained {steps:,} env steps"
-
-
 class Trainer:
     # What a run writes into its directory (a worker pool adds its own files).
     run_files: tuple[str, ...] = (CHECKPOINT, BEST, PROGRESS, CONFIG, RUN_LOG, TENSORBOARD_DIR)
@@ -364,7 +319,10 @@ class Trainer:
         if saved is not None:
             self._restore(saved)
         elif config.run.init_from:
-            self.initialized_from = initialize_from(self.shared, config)
+            try:
+                self.initialized_from = initial_weights(config, self.shared.actor_critic, self.shared.icm)
+            except CheckpointError as exc:
+                raise TrainingError(str(exc)) from None
         self.shared.set_carried(**{k: self.counters[k] for k in ("env_steps", "updates", "episodes")})
         self.shared.lr_scale[0] = float(self.counters["lr_scale"])
         self._seen = self.shared.totals()  # the per-row statistics are deltas since this
@@ -399,7 +357,7 @@ class Trainer:
     def _restore(self, saved: dict) -> None:
         """The saved weights and optimizer statistics into the shared models,
         which must be the network the run's config builds now."""
-        changed = network_differences(self.shared, saved)
+        changed = network_differences(self.shared.actor_critic.spec, saved)
         if changed:  # e.g. the z-score statistics file changed since the run started
             raise TrainingError(
                 f"--resume: {self.out / CHECKPOINT} holds another network than its config builds now; "
