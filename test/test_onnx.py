@@ -202,3 +202,36 @@ def test_a_bad_model_file_is_one_clear_error(exported, tmp_path, capsys, case) -
     assert main(["evaluate", "--model", str(path), "--maps", "map1", "--episodes", "1"]) == 2
     lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 1 and str(path) in lines[0] and message in lines[0], lines
+
+
+def test_export_to_pt_writes_the_policy_weights_alone(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    """`-o FILE.pt`: a training checkpoint (ICM, optimizer statistics) becomes the policy's weights,
+    config and counters; it acts as the source does. A name that is neither .pt nor .onnx, or the
+    source itself, is one clear error."""
+    from curinav_ros.learning.train.shared_optim import SharedAdam
+    from curinav_ros.model.checkpoint import build_models, load_checkpoint, save_checkpoint
+    from curinav_ros.model.networks import ICM
+    from curinav_ros.model.specs import model_specs
+
+    data = load_checkpoint(default_model_path())
+    actor_critic, _ = build_models(data)
+    config = data["train_config_obj"]
+    _, icm_spec = model_specs(config)
+    assert icm_spec is not None  # the generalist's config trains with the ICM
+    full = tmp_path / "best.pt"
+    optim = SharedAdam(actor_critic.parameters(), lr=1e-4, betas=(0.9, 0.999), eps=1e-8)
+    counters = {**data["counters"], "env_steps": 1234}
+    save_checkpoint(full, actor_critic=actor_critic, icm=ICM(icm_spec), config=config, counters=counters,
+                    optim_ac=optim.state_dict())  # fmt: skip
+    out = tmp_path / "policy.pt"
+    assert main(["export", str(full), "-o", str(out)]) == 0
+    assert "1,234 env steps, without ICM and optimizer state" in capsys.readouterr().out
+    raw = torch.load(out, weights_only=True)
+    assert raw["icm"] is None and raw["optim_actor_critic"] is None and raw["optim_icm"] is None
+    assert raw["counters"]["env_steps"] == 1234 and out.stat().st_size < full.stat().st_size
+    slim, source = Policy.load(out), Policy.load(full)
+    obs = np.random.default_rng(0).uniform(0, 1, (20, slim.obs_size)).astype(np.float32)
+    assert [slim.act(o) for o in obs] == [source.act(o) for o in obs]
+    for bad in (tmp_path / "policy.bin", full):
+        assert main(["export", str(full), "-o", str(bad)]) == 2
+        assert str(bad) in capsys.readouterr().err

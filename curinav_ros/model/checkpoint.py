@@ -192,6 +192,17 @@ def initial_weights(config: TrainConfig, actor_critic: ActorCritic, icm: ICM | N
     return f"initial weights from {path}: {taken}, trained {steps:,} env steps"
 
 
+def save_policy_weights(source: str | Path, target: str | Path) -> dict[str, Any]:
+    """The part of checkpoint ``source`` a policy runs from, written to ``target``: the
+    actor-critic's weights, the config and the counters, without the ICM and the optimizer
+    statistics (what the bundled and published models hold). Returns ``source``'s dict."""
+    data = load_checkpoint(source)
+    actor_critic, _ = build_models(data)
+    save_checkpoint(target, actor_critic=actor_critic, icm=None, config=data["train_config_obj"],
+                    counters=data["counters"])  # fmt: skip
+    return data
+
+
 def save_random_policy(
     path: str | Path, sim_config: SimConfig | None = None, seed: int = 0, use_lstm: bool = True
 ) -> None:

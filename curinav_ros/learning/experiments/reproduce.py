@@ -32,11 +32,7 @@ from curinav_ros.learning.eval.report import evaluate_checkpoint
 from curinav_ros.learning.experiments.plots import RunCurve, plot_curves, read_run
 from curinav_ros.learning.experiments.stats import mean_ci
 from curinav_ros.learning.train.trainer import BEST, CHECKPOINT, Trainer, TrainingError
-from curinav_ros.model.checkpoint import (
-    build_models,
-    load_checkpoint,
-    save_checkpoint,
-)
+from curinav_ros.model.checkpoint import load_checkpoint, save_policy_weights
 from curinav_ros.model.config import TrainConfig
 from curinav_ros.resources import config_dir
 
@@ -144,16 +140,8 @@ class Campaign:
                 f"{run_dir}: the run reached its budget of {self.budget_env_steps:,} env steps before its "
                 "first evaluation, so it has no best.pt to publish; give the campaign a larger budget"
             )
-        best = load_checkpoint(run_dir / BEST)
-        actor_critic, _ = build_models(best)
         model = self.results / "models" / f"{name}.pt"
-        save_checkpoint(
-            model,
-            actor_critic=actor_critic,
-            icm=None,
-            config=best["train_config_obj"],
-            counters=best["counters"],
-        )
+        save_policy_weights(run_dir / BEST, model)
         evidence = self.results / "paper_runs" / name
         for file in ("config.yaml", "progress.csv"):
             data = (run_dir / file).read_bytes()
