@@ -124,3 +124,20 @@ def test_bundled_model_has_no_feature_norm():
 
     model, _ = build_models(load_checkpoint(map1_model_path()))
     assert not model.spec.feature_norm and model.feature_norm is None
+
+
+def test_network_lstm_cells_of_a_training_config_reach_the_model(tmp_path):
+    """network.lstm_cells (default SPEC's 16) sizes the LSTM the trainer builds, and is checked."""
+    from dataclasses import replace
+
+    from curinav_ros.core.config import ConfigError
+    from curinav_ros.model.config import TrainConfig, load_train_config
+    from curinav_ros.model.specs import model_specs
+
+    assert model_specs(TrainConfig())[0].lstm_cells == 16
+    config = load_train_config("generalist_lstm64_icm_entropy")
+    spec, _ = model_specs(config)
+    assert spec.lstm_cells == 64 and ActorCritic(spec).lstm.hidden_size == 64
+    bad = replace(config, network=replace(config.network, lstm_cells=0))
+    with pytest.raises(ConfigError, match="network.lstm_cells"):
+        bad.validate("test")

@@ -11,7 +11,7 @@ from curinav_ros.core.config import ConfigError, SimConfig, build_dataclass, rea
 from curinav_ros.core.maps import MapError, resolve_map_path
 from curinav_ros.core.mapstream import MapEntry, parse_map_list
 from curinav_ros.model.normalization import zscore_stats_for
-from curinav_ros.model.specs import INIT_SCHEMES
+from curinav_ros.model.specs import INIT_SCHEMES, NetworkSpec
 from curinav_ros.resources import config_dir
 
 
@@ -79,6 +79,9 @@ class NetworkConfig:
     # LayerNorm on the trunk's features before the LSTM (model/specs.py NetworkSpec.feature_norm);
     # False = the paper's network.
     feature_norm: bool = False
+    # The LSTM's cells (with use_lstm): the policy's only memory within an episode;
+    # SPEC.md's network has 16.
+    lstm_cells: int = NetworkSpec.lstm_cells
     # "scale" (the observation as is, SPEC.md) or "zscore" (the authors' z-scores
     # with statistics of the training map, read from zscore_stats: a bundled name,
     # "map1" = config/normalization/map1_zscore.yaml, or a .yaml path); model/normalization.py.
@@ -180,6 +183,7 @@ class TrainConfig:
             (self.network.init in INIT_SCHEMES, f"network.init (one of {', '.join(INIT_SCHEMES)})",
              self.network.init),
             (0 <= self.icm.lambda_f <= 1, "icm.lambda_f", self.icm.lambda_f),
+            (self.network.lstm_cells >= 1, "network.lstm_cells", self.network.lstm_cells),
             (self.run.workers >= 1, "run.workers", self.run.workers),
             (self.run.total_env_steps >= 1, "run.total_env_steps", self.run.total_env_steps),
             (self.run.robots_per_worker >= 1, "run.robots_per_worker", self.run.robots_per_worker),

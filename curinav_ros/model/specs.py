@@ -122,6 +122,7 @@ def model_specs(config: ModelConfig) -> tuple[NetworkSpec, IcmSpec | None]:
         use_lstm=net.use_lstm,
         laser_gain=net.laser_gain,
         feature_norm=net.feature_norm,
+        lstm_cells=net.lstm_cells,
         **network_normalization(stats),
     )
     icm = None
