@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from conftest import box
 
 from curinav_ros.core.config import RobotConfig
@@ -90,3 +91,26 @@ def test_a_burger_with_its_back_to_a_wall_it_cannot_see_turns_away_without_touch
         assert not sim.collided[0]
     assert sim.pose[0, 2] < -1.0  # turned more than 57 degrees (right)
     assert sim.pose[0, 0] - 0.225 < 0.1  # after a short creep, not a drive away
+
+
+def test_the_controller_counts_the_distance_commanded_since_the_scan() -> None:
+    """The shield judges each control period's command by a scan up to one scanner period
+    old: the distance the ramp commanded since that scan comes off its clearance, and a new
+    scan starts the count again."""
+    profile = load_profile("turtlebot3_burger")
+    controller = MotionController(profile.limits, CONTROL_HZ, SafetyShield(profile.footprint, profile.limits))
+    ranges = np.full(360, np.inf)
+    ranges[175:186] = 0.069 + 0.6  # a wall 0.6 m ahead of the body
+    controller.set_scan(ranges, -np.pi, 2 * np.pi / 360, 0.12, 3.5, profile.laser_mount)
+    controller.decide(0.22, 0.0)
+    assert controller.ramp is not None
+    controller.ramp.linear = 0.22
+    sent = [controller.tick() for _ in range(4)]
+    assert all(c.shield is not None and c.linear == 0.22 for c in sent)  # far enough: full speed
+    driven_before = np.concatenate([[0.0], np.cumsum([c.linear for c in sent])[:-1]]) / CONTROL_HZ
+    clearances = np.array([c.shield.clearance for c in sent])
+    np.testing.assert_allclose(clearances, clearances[0] - driven_before, atol=1e-12)
+    assert controller.since_scan_m == pytest.approx(4 * 0.22 / CONTROL_HZ)
+    controller.set_scan(ranges, -np.pi, 2 * np.pi / 360, 0.12, 3.5, profile.laser_mount)
+    assert controller.since_scan_m == 0.0
+    assert controller.tick().shield.clearance == pytest.approx(clearances[0])

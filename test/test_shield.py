@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -128,3 +129,24 @@ def test_a_turn_cut_only_by_readings_behind_becomes_a_forward_creep():
     assert shield.stopping_distance(0.3) > 0.09 and 0.19 > shield.sweep_radius
     result = shield.filter(blocked_ahead, 0.0, 1.0, current_linear=0.3)
     assert (result.linear, result.angular, result.intervention) == (0.0, 0.0, "stop")
+
+
+def test_the_corridor_ahead_is_wider_than_the_body_by_the_side_margin():
+    """A wall's corner sampled by 1-degree beams can stand just beside the body's width
+    while the wall reaches into the path: within side_margin_m of the width it counts."""
+    shield = SafetyShield(BOX, LIM, replace(CFG, side_margin_m=0.03))
+    near_side = np.array([[0.15, 0.1 + 0.029]])
+    assert shield.filter(near_side, 0.3, 0.0).clearance == pytest.approx(0.05)
+    assert shield.filter(near_side, 0.3, 0.0).intervention == "stop"
+    assert shield.filter(np.array([[0.15, 0.1 + 0.031]]), 0.3, 0.0).clearance == math.inf
+    bare = SafetyShield(BOX, LIM, replace(CFG, side_margin_m=0.0))  # the body's own width only
+    assert bare.filter(near_side, 0.3, 0.0).clearance == math.inf
+
+
+def test_the_distance_driven_since_the_scan_comes_off_the_clearance():
+    shield = SafetyShield(BOX, LIM, CFG)
+    wall = wall_at(0.1 + 0.3)  # 0.3 m ahead of the body: full speed on this scan alone
+    assert shield.filter(wall, 0.3, 0.0).intervention == ""
+    later = shield.filter(wall, 0.3, 0.0, travelled_m=0.21)  # 0.09 m left: within the 0.095 m stop
+    assert later.clearance == pytest.approx(0.09) and later.intervention == "stop"
+    assert shield.filter(wall, 0.3, 0.0, travelled_m=1.0).clearance == 0.0

@@ -2,7 +2,10 @@
 sets a target velocity; every control period the command ramps toward it within
 the profile's acceleration limits (``motion.VelocityRamp``) and goes through the
 safety shield (``shield.SafetyShield``) on the latest scan; interventions are
-counted.
+counted. The scan is up to one scanner period old when a command is judged by
+it, and the robot has moved since: the distance the ramp's commands covered
+since the scan is taken off the shield's clearance ahead (a 5 Hz scanner at
+0.26 m/s: up to 5 cm).
 
 policy_node publishes what ``MotionController`` returns; the continuous-time
 evaluator (``curinav evaluate --dynamics``) sends it to the simulated base: one
@@ -43,6 +46,7 @@ class MotionController:
         self.shield = shield
         self.target: tuple[float, float] = (0.0, 0.0)
         self.points = np.zeros((0, 2))  # the latest scan's readings in base_link outside the body
+        self.since_scan_m = 0.0  # forward distance commanded since that scan (with a ramp)
         self.interventions = 0
         self.last_sent: tuple[float, float] = (0.0, 0.0)
 
@@ -52,6 +56,7 @@ class MotionController:
             self.ramp.reset()
         self.target = self.last_sent = (0.0, 0.0)
         self.points = np.zeros((0, 2))
+        self.since_scan_m = 0.0
 
     def set_scan(
         self,
@@ -68,6 +73,7 @@ class MotionController:
         if self.shield is not None:  # once per scan, not per control period
             self.points = self.shield.scan_obstacles(ranges, angle_min, angle_increment, range_min, range_max,
                                                      mount, range_max_is_no_return)  # fmt: skip
+            self.since_scan_m = 0.0
 
     def decide(self, linear: float, angular: float) -> Command | None:
         """A decision's velocity: the ramp's new target (None: ``tick`` sends it), or,
@@ -88,9 +94,11 @@ class MotionController:
         wanted = (linear, angular)
         if self.shield is not None:
             current = self.ramp.linear if self.ramp is not None else self.last_sent[0]
-            result = self.shield.filter(self.points, linear, angular, current, outside_body=True)
+            result = self.shield.filter(self.points, linear, angular, current, outside_body=True,
+                                        travelled_m=self.since_scan_m)  # fmt: skip
             if self.ramp is not None:
                 self.ramp.linear, self.ramp.angular = result.linear, result.angular
+                self.since_scan_m += max(result.linear, 0.0) * self.control_dt
             if result.intervention:
                 self.interventions += 1
             linear, angular = result.linear, result.angular

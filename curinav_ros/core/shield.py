@@ -6,8 +6,10 @@ that would sweep the body into a reading.
 The policy knows nothing of the robot's real body or of how long the base
 takes to stop; the shield does, from the robot profile:
 
-- forward: the free distance is how far the footprint's bounding box can move
-  straight ahead before a reading is in it. The stopping distance is the
+- forward: the free distance is how far the footprint's bounding box, widened
+  by ``side_margin_m`` on each side, can move straight ahead before a reading
+  is in it, less the distance driven since the scan (``travelled_m``: the
+  scan is up to one scanner period old). The stopping distance is the
   distance covered during the control ``latency_s`` plus the braking distance
   v^2 / (2 x max deceleration), plus ``margin_m``. Free distance within it:
   the forward command is cut ("stop"). Within ``slowdown_m`` beyond it: the
@@ -51,6 +53,9 @@ from curinav_ros.core.scan_mount import measured_below_max, reading_points
 class ShieldConfig:
     latency_s: float = 0.1  # command to motion: the base keeps its speed this long
     margin_m: float = 0.03  # clearance kept beyond the stopping distance
+    # the corridor ahead is this much wider than the body on each side: beams 1 degree apart
+    # sample a wall's corner only every 1.7 cm per metre, so one beside the corridor can reach into it
+    side_margin_m: float = 0.03
     slowdown_m: float = 0.3  # beyond the stop zone, forward speed falls linearly over this distance
     escape_speed: float = 0.05  # m/s forward instead of a turn in place cut only by readings behind
     # readings below range_min next to one within this beyond it: blind. A wall that runs into the blind
@@ -94,11 +99,12 @@ class SafetyShield:
         return np.hypot(points[:, 0], points[:, 1]) < self.footprint.radius
 
     def clearance_ahead(self, points: np.ndarray) -> float:
-        """How far the body's bounding box can move straight ahead before a point is in it."""
+        """How far the body's bounding box (``side_margin_m`` wider on each side) can move
+        straight ahead before a point is in it."""
         if points.size == 0:
             return math.inf
         x, y = points[:, 0], points[:, 1]
-        in_corridor = (np.abs(y) <= self.half_width) & (x >= self.back)
+        in_corridor = (np.abs(y) <= self.half_width + self.config.side_margin_m) & (x >= self.back)
         if not in_corridor.any():
             return math.inf
         return float(max(np.min(x[in_corridor]) - self.front, 0.0))
@@ -115,14 +121,17 @@ class SafetyShield:
         angular: float,
         current_linear: float = 0.0,
         outside_body: bool = False,
+        travelled_m: float = 0.0,
     ) -> ShieldResult:
         """The command made safe for the readings ``points`` (N x 2, base_link, metres);
         ``current_linear`` is the speed the base is commanded now (the ramp's).
-        ``outside_body``: the points are already ``outside_body``'s (once per scan)."""
+        ``outside_body``: the points are already ``outside_body``'s (once per scan).
+        ``travelled_m``: how far the robot has driven forward since the scan the points
+        come from; it comes off the clearance ahead."""
         points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
         if points.size and not outside_body:
             points = points[~self.inside_body(points)]
-        clearance = self.clearance_ahead(points)
+        clearance = max(self.clearance_ahead(points) - travelled_m, 0.0)
         intervention = ""
         if linear > 0.0:
             stop = self.stopping_distance(max(linear, current_linear))
