@@ -88,11 +88,13 @@ def draw(ax, profile: RobotProfile, shield: SafetyShield, points: np.ndarray, re
     v = profile.limits.max_linear_velocity
     stop = shield.stopping_distance(v)
     slow = shield.config.slowdown_m
-    w = 2.0 * shield.half_width
+    half = shield.half_width + shield.config.side_margin_m  # the corridor ahead, with its side margin
+    w = 2.0 * half
     # base_link drawn with x up (forward) and y to the left: plot (-y, x)
-    ax.add_patch(patches.Rectangle((-shield.half_width, shield.front), w, stop, color="tab:red", alpha=0.35,
-                                   label=f"stop zone ({stop:.3f} m at {v:g} m/s)"))  # fmt: skip
-    ax.add_patch(patches.Rectangle((-shield.half_width, shield.front + stop), w, slow, color="tab:orange",
+    side_cm = shield.config.side_margin_m * 100
+    label = f"stop zone ({stop:.3f} m at {v:g} m/s; {side_cm:g} cm beside the body)"
+    ax.add_patch(patches.Rectangle((-half, shield.front), w, stop, color="tab:red", alpha=0.35, label=label))
+    ax.add_patch(patches.Rectangle((-half, shield.front + stop), w, slow, color="tab:orange",
                                    alpha=0.3, label=f"slow-down zone ({slow:g} m)"))  # fmt: skip
     ax.add_patch(patches.Circle((0.0, 0.0), shield.sweep_radius, fill=False, ls="--", color="tab:purple",
                                 label="swept by a turn in place"))  # fmt: skip
