@@ -53,9 +53,10 @@ from curinav_ros.core.scan_mount import measured_below_max, reading_points
 class ShieldConfig:
     latency_s: float = 0.1  # command to motion: the base keeps its speed this long
     margin_m: float = 0.03  # clearance kept beyond the stopping distance
-    # the corridor ahead is this much wider than the body on each side: beams 1 degree apart
-    # sample a wall's corner only every 1.7 cm per metre, so one beside the corridor can reach into it
-    side_margin_m: float = 0.03
+    # the corridor ahead is this much wider than the body on each side: 1-degree beams sample a
+    # wall's corner every 1.75 cm per metre of range, about 1 cm where the stop and slow-down zones
+    # end (0.5 m from the laser), so a corner seen just beside the corridor can reach into it
+    side_margin_m: float = 0.015
     slowdown_m: float = 0.3  # beyond the stop zone, forward speed falls linearly over this distance
     escape_speed: float = 0.05  # m/s forward instead of a turn in place cut only by readings behind
     # readings below range_min next to one within this beyond it: blind. A wall that runs into the blind
