@@ -133,7 +133,7 @@ def test_a_turn_cut_only_by_readings_behind_becomes_a_forward_creep():
 
 def test_the_corridor_ahead_is_wider_than_the_body_by_the_side_margin():
     """A wall's corner sampled by 1-degree beams can stand just beside the body's width
-    while the wall reaches into the path: within side_margin_m of the width it counts."""
+    while the wall reaches into the path: within the side margin of the width it counts."""
     shield = SafetyShield(BOX, LIM, replace(CFG, side_margin_m=0.03))
     near_side = np.array([[0.15, 0.1 + 0.029]])
     assert shield.filter(near_side, 0.3, 0.0).clearance == pytest.approx(0.05)
@@ -141,6 +141,23 @@ def test_the_corridor_ahead_is_wider_than_the_body_by_the_side_margin():
     assert shield.filter(np.array([[0.15, 0.1 + 0.031]]), 0.3, 0.0).clearance == math.inf
     bare = SafetyShield(BOX, LIM, replace(CFG, side_margin_m=0.0))  # the body's own width only
     assert bare.filter(near_side, 0.3, 0.0).clearance == math.inf
+
+
+def test_each_scan_widens_the_corridor_by_its_beam_spacing_where_the_slow_down_zone_ends():
+    """1-degree beams from a laser 0.05 m behind the centre: the slow-down zone's far corner is
+    at (0.1 + 0.095 + 0.2 + 0.05, 0.1) from the laser, and neighbouring beams' hit points are
+    that distance x 1 degree apart there; a 0.5-degree scan halves it."""
+    shield = SafetyShield(BOX, LIM, CFG)
+    mount = LaserMount(x=-0.05)
+    reach = math.hypot(0.1 + shield.stopping_distance(0.3) + 0.2 + 0.05, 0.1)
+    for beams in (360, 720):
+        inc = 2 * math.pi / beams
+        shield.scan_obstacles(np.full(beams, 3.0), -math.pi, inc, 0.12, 3.5, mount)
+        assert shield.side_margin == pytest.approx(reach * inc)
+    assert 0.0035 < shield.side_margin < 0.0045  # 720 beams: 0.4 cm
+    beside = np.array([[0.3, 0.1 + 0.8 * reach * inc]])
+    assert shield.filter(beside, 0.3, 0.0).intervention == "slow"
+    assert SafetyShield(BOX, LIM, CFG).filter(beside, 0.3, 0.0).intervention == ""  # no scan: no spacing
 
 
 def test_the_distance_driven_since_the_scan_comes_off_the_clearance():

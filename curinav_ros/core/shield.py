@@ -7,9 +7,10 @@ The policy knows nothing of the robot's real body or of how long the base
 takes to stop; the shield does, from the robot profile:
 
 - forward: the free distance is how far the footprint's bounding box, widened
-  by ``side_margin_m`` on each side, can move straight ahead before a reading
-  is in it, less the distance driven since the scan (``travelled_m``: the
-  scan is up to one scanner period old). The stopping distance is the
+  on each side by the beams' spacing where the slow-down zone ends (and
+  ``side_margin_m``), can move straight ahead before a reading is in it, less
+  the distance driven since the scan (``travelled_m``: the scan is up to one
+  scanner period old). The stopping distance is the
   distance covered during the control ``latency_s`` plus the braking distance
   v^2 / (2 x max deceleration), plus ``margin_m``. Free distance within it:
   the forward command is cut ("stop"). Within ``slowdown_m`` beyond it: the
@@ -53,10 +54,9 @@ from curinav_ros.core.scan_mount import measured_below_max, reading_points
 class ShieldConfig:
     latency_s: float = 0.1  # command to motion: the base keeps its speed this long
     margin_m: float = 0.03  # clearance kept beyond the stopping distance
-    # the corridor ahead is this much wider than the body on each side: 1-degree beams sample a
-    # wall's corner every 1.75 cm per metre of range, about 1 cm where the stop and slow-down zones
-    # end (0.5 m from the laser), so a corner seen just beside the corridor can reach into it
-    side_margin_m: float = 0.015
+    # the corridor ahead is this much wider than the body on each side, beyond the beam spacing
+    # that scan_obstacles adds (see SafetyShield.side_margin)
+    side_margin_m: float = 0.0
     slowdown_m: float = 0.3  # beyond the stop zone, forward speed falls linearly over this distance
     escape_speed: float = 0.05  # m/s forward instead of a turn in place cut only by readings behind
     # readings below range_min next to one within this beyond it: blind. A wall that runs into the blind
@@ -79,6 +79,11 @@ class SafetyShield:
         self.footprint = footprint
         self.limits = limits
         self.config = config or ShieldConfig()
+        # How much wider than the body the corridor ahead is on each side: the config's margin,
+        # and from each scan the gap between two beams' hit points where the slow-down zone ends
+        # (1-degree beams: about 0.8 cm on a TurtleBot3): a wall's corner the beams see just
+        # beside the corridor can reach into it by that much, and drop out of the next scan.
+        self.side_margin = self.config.side_margin_m
         if footprint.polygon:
             xs = [p[0] for p in footprint.polygon]
             ys = [abs(p[1]) for p in footprint.polygon]
@@ -100,12 +105,12 @@ class SafetyShield:
         return np.hypot(points[:, 0], points[:, 1]) < self.footprint.radius
 
     def clearance_ahead(self, points: np.ndarray) -> float:
-        """How far the body's bounding box (``side_margin_m`` wider on each side) can move
+        """How far the body's bounding box (``side_margin`` wider on each side) can move
         straight ahead before a point is in it."""
         if points.size == 0:
             return math.inf
         x, y = points[:, 0], points[:, 1]
-        in_corridor = (np.abs(y) <= self.half_width + self.config.side_margin_m) & (x >= self.back)
+        in_corridor = (np.abs(y) <= self.half_width + self.side_margin) & (x >= self.back)
         if not in_corridor.any():
             return math.inf
         return float(max(np.min(x[in_corridor]) - self.front, 0.0))
@@ -166,6 +171,10 @@ class SafetyShield:
         readings (``scan_points``) and the blind zone's assumed points (``blind_points``), in
         base_link, outside the body."""
         c = self.config
+        mx, my = (mount.x, mount.y) if mount is not None else (0.0, 0.0)
+        far = self.front + self.stopping_distance(self.limits.max_linear_velocity) + c.slowdown_m
+        reach = math.hypot(far - mx, self.half_width + abs(my))  # laser to the slow-down zone's far corner
+        self.side_margin = c.side_margin_m + reach * abs(angle_increment)
         measured = scan_points(ranges, angle_min, angle_increment, range_min, range_max, mount,
                                range_max_is_no_return)  # fmt: skip
         blind = blind_points(ranges, angle_min, angle_increment, range_min, mount, c.blind_neighbour_m,
