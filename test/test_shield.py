@@ -155,9 +155,11 @@ def test_each_scan_widens_the_corridor_by_its_beam_spacing_where_the_slow_down_z
         shield.scan_obstacles(np.full(beams, 3.0), -math.pi, inc, 0.12, 3.5, mount)
         assert shield.side_margin == pytest.approx(reach * inc)
     assert 0.0035 < shield.side_margin < 0.0045  # 720 beams: 0.4 cm
-    beside = np.array([[0.3, 0.1 + 0.8 * reach * inc]])
-    assert shield.filter(beside, 0.3, 0.0).intervention == "slow"
+    beside = np.array([[0.18, 0.1 + 0.8 * reach * inc]])  # 0.08 m ahead, within the 0.095 m stop
+    assert shield.filter(beside, 0.3, 0.0).intervention == "stop"
     assert SafetyShield(BOX, LIM, CFG).filter(beside, 0.3, 0.0).intervention == ""  # no scan: no spacing
+    # the slow-down zone keeps to the body's width: beside it, 0.2 m ahead, full speed
+    assert shield.filter(np.array([[0.3, 0.1 + 0.8 * reach * inc]]), 0.3, 0.0).intervention == ""
 
 
 def test_the_distance_driven_since_the_scan_comes_off_the_clearance():

@@ -10,7 +10,7 @@ takes to stop; the shield does, from the robot profile:
   on each side by the beams' spacing where the slow-down zone ends (and
   ``side_margin_m``), can move straight ahead before a reading is in it, less
   the distance driven since the scan (``travelled_m``: the scan is up to one
-  scanner period old). The stopping distance is the
+  scanner period old). The slow-down zone below uses the body's own width. The stopping distance is the
   distance covered during the control ``latency_s`` plus the braking distance
   v^2 / (2 x max deceleration), plus ``margin_m``. Free distance within it:
   the forward command is cut ("stop"). Within ``slowdown_m`` beyond it: the
@@ -104,13 +104,14 @@ class SafetyShield:
             return points_in_polygon(points[:, 0], points[:, 1], self.footprint.polygon)
         return np.hypot(points[:, 0], points[:, 1]) < self.footprint.radius
 
-    def clearance_ahead(self, points: np.ndarray) -> float:
-        """How far the body's bounding box (``side_margin`` wider on each side) can move
-        straight ahead before a point is in it."""
+    def clearance_ahead(self, points: np.ndarray, side: float | None = None) -> float:
+        """How far the body's bounding box, ``side`` wider on each side (default: the
+        ``side_margin``), can move straight ahead before a point is in it."""
         if points.size == 0:
             return math.inf
+        side = self.side_margin if side is None else side
         x, y = points[:, 0], points[:, 1]
-        in_corridor = (np.abs(y) <= self.half_width + self.side_margin) & (x >= self.back)
+        in_corridor = (np.abs(y) <= self.half_width + side) & (x >= self.back)
         if not in_corridor.any():
             return math.inf
         return float(max(np.min(x[in_corridor]) - self.front, 0.0))
@@ -137,14 +138,17 @@ class SafetyShield:
         points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
         if points.size and not outside_body:
             points = points[~self.inside_body(points)]
+        # the stop looks at the corridor with its side margin, the slow-down at the body's own
+        # width: a corner just beside the body is not driven into, and does not brake every door
         clearance = max(self.clearance_ahead(points) - travelled_m, 0.0)
         intervention = ""
         if linear > 0.0:
             stop = self.stopping_distance(max(linear, current_linear))
+            body_clearance = max(self.clearance_ahead(points, 0.0) - travelled_m, 0.0)
             if clearance <= stop:
                 linear, intervention = 0.0, "stop"
-            elif clearance < stop + self.config.slowdown_m:
-                linear *= (clearance - stop) / self.config.slowdown_m
+            elif body_clearance < stop + self.config.slowdown_m:
+                linear *= (body_clearance - stop) / self.config.slowdown_m
                 intervention = "slow"
         if angular != 0.0 and linear == 0.0 and self.footprint.polygon and points.size:
             swept = np.hypot(points[:, 0], points[:, 1]) < self.sweep_radius
