@@ -88,13 +88,14 @@ def draw(ax, profile: RobotProfile, shield: SafetyShield, points: np.ndarray, re
     v = profile.limits.max_linear_velocity
     stop = shield.stopping_distance(v)
     slow = shield.config.slowdown_m
-    half = shield.half_width + shield.side_margin  # the corridor ahead, with its side margin
+    half = shield.half_width + shield.side_margin  # the stop's corridor, with its side margin
     w = 2.0 * half
     # base_link drawn with x up (forward) and y to the left: plot (-y, x)
     side_cm = shield.side_margin * 100
     label = f"stop zone ({stop:.3f} m at {v:g} m/s; {side_cm:.1f} cm beside the body)"
     ax.add_patch(patches.Rectangle((-half, shield.front), w, stop, color="tab:red", alpha=0.35, label=label))
-    ax.add_patch(patches.Rectangle((-half, shield.front + stop), w, slow, color="tab:orange",
+    body = shield.half_width  # the slow-down zone keeps to the body's width
+    ax.add_patch(patches.Rectangle((-body, shield.front + stop), 2.0 * body, slow, color="tab:orange",
                                    alpha=0.3, label=f"slow-down zone ({slow:g} m)"))  # fmt: skip
     ax.add_patch(patches.Circle((0.0, 0.0), shield.sweep_radius, fill=False, ls="--", color="tab:purple",
                                 label="swept by a turn in place"))  # fmt: skip
