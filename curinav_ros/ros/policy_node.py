@@ -233,10 +233,6 @@ class PolicyNode(Node):
         p = declare_parameters(self, PARAMS)
         self.p = p
         self.profile = robot_profile(p["robot"])  # a bad profile fails before torch loads
-        self.transforms: TransformSource | None
-        self.transforms, self.no_tf_reason = make_transform_source(
-            self, p["tf_timeout"], max_age=p["tf_stale_timeout"]
-        )
         mount = self._given_mount()
         self.mount_frame: str | None = None  # laser_mount:=tf: the scan frame looked up, once known
         self.mount_error = "no scan yet"
@@ -270,6 +266,12 @@ class PolicyNode(Node):
         self.geometry: ScanGeometry | None = None
         self.last_command: tuple[float, float] = (0.0, 0.0)
         self.last_reason = ""
+        self.transforms: TransformSource | None
+        self.transforms, self.no_tf_reason = make_transform_source(
+            self, p["tf_timeout"], max_age=p["tf_stale_timeout"]
+        )
+        if self.mount_from_tf and self.transforms is None:
+            raise StartupError(f"parameter 'laser_mount' = 'tf' needs TF, and {self.no_tf_reason}")
 
         # Goal readers first: the executor then serves a goal before a scan that arrived with it.
         self.create_subscription(PoseStamped, p["goal_topic"], self._on_goal, qos.LATCHED)
@@ -339,9 +341,7 @@ class PolicyNode(Node):
         first scan) and without either."""
         text = self.p["laser_mount"].strip()
         if self.mount_from_tf:
-            if self.transforms is None:
-                raise StartupError(f"parameter 'laser_mount' = 'tf' needs TF, and {self.no_tf_reason}")
-            return None
+            return None  # looked up at the first scan (_mount_from_tf)
         if text:
             try:
                 return parse_laser_mount(text, "parameter 'laser_mount'")
