@@ -43,8 +43,12 @@ policy_node:
     # a goal in another frame is re-transformed at every decision; without a transform for longer
     # than this (s), zero commands until TF is back ([0, 3600])
     tf_stale_timeout: 1.0
-    # frame id of TwistStamped commands
+    # the robot's base frame: TwistStamped commands' frame id; laser_mount's
     base_frame: "base_link"
+    # the laser's pose in base_frame, its scans re-projected to the centre: "" = the robot
+    # profile's (the centre without one); "x, y, yaw" (m, m, rad) = this one; "tf" = TF's
+    # base_frame -> the scan's frame_id, looked up at the first scan (needs tf2_ros)
+    laser_mount: ""
     # a reading below range_min is an obstacle at 0 m (REP 117); false: unknown (drivers reporting 0);
     # not given: the robot profile's scanner.below_min_is_obstacle. A value in this file counts as
     # given: with a robot profile, delete the line to take the profile's (false on a TurtleBot3).
