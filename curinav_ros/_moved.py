@@ -36,7 +36,9 @@ MOVED: dict[str, str] = {
     "curinav_ros.learning.policy": "curinav_ros.runtime.torch_policy",
     "curinav_ros.learning.trainer": "curinav_ros.learning.train.trainer",
     "curinav_ros.learning.worker": "curinav_ros.learning.train.worker",
-    "curinav_ros.learning.shared_optim": "curinav_ros.learning.train.shared_optim",
+    "curinav_ros.learning.shared_optim": "curinav_ros.learning.train.shared",
+    # the shared state out of worker.py and trainer.py, with the shared Adam
+    "curinav_ros.learning.train.shared_optim": "curinav_ros.learning.train.shared",
     "curinav_ros.learning.weight_average": "curinav_ros.learning.train.weight_average",
     "curinav_ros.learning.distributed": "curinav_ros.learning.train.distributed",
     "curinav_ros.learning.torchrun": "curinav_ros.learning.train.torchrun",

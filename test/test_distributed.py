@@ -24,8 +24,9 @@ from conftest import box, write_map
 
 from curinav_ros.learning.eval.evaluation import evaluate, generate_episodes
 from curinav_ros.learning.train.distributed import read_workers_file
+from curinav_ros.learning.train.shared import build_shared
 from curinav_ros.learning.train.torchrun import LoopbackNetworkError, loopback_network
-from curinav_ros.learning.train.trainer import PROGRESS_FIELDS, Trainer, build_shared
+from curinav_ros.learning.train.trainer import PROGRESS_FIELDS, Trainer
 from curinav_ros.model.checkpoint import build_models, load_checkpoint
 from curinav_ros.model.config import TrainConfig
 

@@ -56,7 +56,7 @@ def test_config_validation_runs_without_torch() -> None:
 
 @pytest.mark.parametrize("name", ["icm_entropy", "icm_entropy_paper_zscore", "a3c_minus_nolstm"])
 def test_one_model_factory_for_trainer_checkpoint_and_loader(name: str, tmp_path) -> None:
-    from curinav_ros.learning.train.trainer import build_shared
+    from curinav_ros.learning.train.shared import build_shared
     from curinav_ros.model.checkpoint import load_checkpoint, save_checkpoint
     from curinav_ros.model.config import TrainConfig
     from curinav_ros.model.specs import model_specs

@@ -22,8 +22,8 @@ from curinav_ros.core.mapstream import (
     map_list_to_yaml,
     parse_map_list,
 )
-from curinav_ros.learning.train.trainer import build_shared
-from curinav_ros.learning.train.worker import COUNTS, Worker
+from curinav_ros.learning.train.shared import COUNTS, build_shared
+from curinav_ros.learning.train.worker import Worker
 from curinav_ros.model.config import CurriculumConfig, TrainConfig
 
 SMALL_SPEC = {"family": "rooms", "width": [5.0, 7.0], "height": [4.0, 5.0], "seeds": [0, 50]}

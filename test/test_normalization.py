@@ -16,7 +16,8 @@ import yaml
 
 from curinav_ros.cli.main import main
 from curinav_ros.core.config import ConfigError, SimConfig
-from curinav_ros.learning.train.trainer import Trainer, TrainingError, build_shared
+from curinav_ros.learning.train.shared import build_shared
+from curinav_ros.learning.train.trainer import Trainer, TrainingError
 from curinav_ros.model.checkpoint import CheckpointError, load_checkpoint, save_checkpoint
 from curinav_ros.model.config import TrainConfig
 from curinav_ros.model.networks import ICM, ActorCritic, IcmSpec, NetworkSpec

@@ -208,7 +208,7 @@ def test_export_to_pt_writes_the_policy_weights_alone(tmp_path: Path, capsys: py
     """`-o FILE.pt`: a training checkpoint (ICM, optimizer statistics) becomes the policy's weights,
     config and counters; it acts as the source does. A name that is neither .pt nor .onnx, or the
     source itself, is one clear error."""
-    from curinav_ros.learning.train.shared_optim import SharedAdam
+    from curinav_ros.learning.train.shared import SharedAdam
     from curinav_ros.model.checkpoint import build_models, load_checkpoint, save_checkpoint
     from curinav_ros.model.networks import ICM
     from curinav_ros.model.specs import model_specs

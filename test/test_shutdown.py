@@ -26,7 +26,8 @@ import pytest
 import torch
 from conftest import box, write_map
 
-from curinav_ros.learning.train.trainer import Trainer, build_shared
+from curinav_ros.learning.train.shared import build_shared
+from curinav_ros.learning.train.trainer import Trainer
 from curinav_ros.model.checkpoint import load_checkpoint
 from curinav_ros.model.config import TrainConfig
 

@@ -16,7 +16,8 @@ import yaml
 from curinav_ros.cli.main import main
 from curinav_ros.core.config import ConfigError, SimConfig
 from curinav_ros.learning.eval.evaluation import evaluate, generate_episodes
-from curinav_ros.learning.train.trainer import PROGRESS_FIELDS, Trainer, TrainingError, build_shared
+from curinav_ros.learning.train.shared import build_shared
+from curinav_ros.learning.train.trainer import PROGRESS_FIELDS, Trainer, TrainingError
 from curinav_ros.model.checkpoint import build_models, load_checkpoint
 from curinav_ros.model.config import TrainConfig
 from curinav_ros.model.networks import ActorCritic, NetworkSpec

@@ -30,8 +30,8 @@ import numpy as np
 import torch
 
 from curinav_ros.learning.eval.evaluation import evaluate, generate_episodes
-from curinav_ros.learning.train.trainer import build_shared
-from curinav_ros.learning.train.worker import COUNTS, Worker
+from curinav_ros.learning.train.shared import COUNTS, build_shared
+from curinav_ros.learning.train.worker import Worker
 from curinav_ros.model.checkpoint import load_checkpoint, save_random_policy
 from curinav_ros.model.config import TrainConfig
 

@@ -40,8 +40,8 @@ from curinav_ros.learning.train.distributed import (
     init_rpc,
     serve,
 )
+from curinav_ros.learning.train.shared import build_shared
 from curinav_ros.learning.train.torchrun import LoopbackNetworkError, loopback_network
-from curinav_ros.learning.train.trainer import build_shared
 from curinav_ros.model.config import TrainConfig
 from curinav_ros.processes import StopRequest
 

@@ -25,8 +25,9 @@ from pathlib import Path
 
 import torch
 
-from curinav_ros.learning.train.trainer import build_shared, worker_processes
-from curinav_ros.learning.train.worker import COUNTS, PHASES, SharedTraining, Worker
+from curinav_ros.learning.train.shared import COUNTS, SharedTraining, build_shared
+from curinav_ros.learning.train.trainer import worker_processes
+from curinav_ros.learning.train.worker import PHASES, Worker
 from curinav_ros.model.config import TrainConfig
 from curinav_ros.processes import child_context, describe_exit, start_children, stop_children
 

@@ -47,8 +47,9 @@ import torch.distributed as dist
 import torch.distributed.rpc as rpc
 
 from curinav_ros.core.files import atomic_write_bytes
+from curinav_ros.learning.train.shared import COUNTS, SharedTraining
 from curinav_ros.learning.train.trainer import CHECKPOINT, Trainer, TrainingError, worker_seed
-from curinav_ros.learning.train.worker import COUNTS, SharedTraining, Worker
+from curinav_ros.learning.train.worker import Worker
 from curinav_ros.model.config import TrainConfig
 from curinav_ros.model.networks import ICM, ActorCritic
 from curinav_ros.processes import StopRequest, exit_status, say

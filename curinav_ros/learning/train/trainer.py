@@ -41,9 +41,9 @@ from curinav_ros.learning.train.progress import (
     ProgressLog,
 )
 from curinav_ros.learning.train.rules import EvaluationRules
-from curinav_ros.learning.train.shared_optim import SharedAdam
+from curinav_ros.learning.train.shared import SharedTraining, build_shared
 from curinav_ros.learning.train.weight_average import WeightAverage
-from curinav_ros.learning.train.worker import SharedTraining, worker_process
+from curinav_ros.learning.train.worker import worker_process
 from curinav_ros.model.checkpoint import (
     BEST,
     CHECKPOINT,
@@ -55,8 +55,7 @@ from curinav_ros.model.checkpoint import (
     save_checkpoint,
 )
 from curinav_ros.model.config import TrainConfig
-from curinav_ros.model.networks import ICM, ActorCritic, initialize
-from curinav_ros.model.specs import model_specs
+from curinav_ros.model.networks import ActorCritic
 from curinav_ros.processes import (
     StopRequest,
     child_context,
@@ -74,30 +73,6 @@ CONFIG = "config.yaml"
 def worker_seed(config: TrainConfig, start_index: int, rank: int) -> int:
     """The seed of worker ``rank`` in start ``start_index`` (0 = the first) of a run."""
     return (config.run.seed * 1_000_003 + start_index * 10_007 + rank) % (2**31)
-
-
-def build_shared(config: TrainConfig) -> SharedTraining:
-    torch.manual_seed(config.run.seed)  # reproducible initial weights
-    ac_spec, icm_spec = model_specs(config)
-    actor_critic = ActorCritic(ac_spec)
-    initialize(actor_critic, config.network.init)
-    actor_critic.share_memory()
-    a3c = config.a3c
-    optim_ac = SharedAdam(actor_critic.parameters(), lr=a3c.lr, betas=a3c.betas, eps=a3c.eps)
-    icm = optim_icm = None
-    if icm_spec is not None:
-        icm = ICM(icm_spec)
-        icm.share_memory()
-        optim_icm = SharedAdam(icm.parameters(), lr=config.icm.lr, betas=a3c.betas, eps=a3c.eps)
-    return SharedTraining(
-        actor_critic=actor_critic,
-        icm=icm,
-        optim_ac=optim_ac,
-        optim_icm=optim_icm,
-        counts=SharedTraining.make_counts(config.run.workers),
-        stop_flag=SharedTraining.make_stop_flag(),
-        lr_scale=SharedTraining.make_lr_scale(),
-    )
 
 
 def validation_sets(config: TrainConfig) -> list[tuple[str, list[Episode]]]:
@@ -208,7 +183,7 @@ class WorkerPool(Protocol):
     ranks behind a parameter server). The Trainer calls, in this order:
     ``bind`` once its shared models exist, then per start ``processes``,
     ``finished``, ``stopped``; ``saving`` is held around every checkpoint write
-    and ``saved`` follows it. It mirrors ``worker.ParameterStore``, the workers'
+    and ``saved`` follows it. It mirrors ``shared.ParameterStore``, the workers'
     side of the same split."""
 
     files: tuple[str, ...]  # what the pool writes into the run directory

@@ -3,7 +3,7 @@
 import torch
 import torch.multiprocessing as mp
 
-from curinav_ros.learning.train.shared_optim import SharedAdam
+from curinav_ros.learning.train.shared import SharedAdam
 
 
 def _child_step(model: torch.nn.Linear, optim: SharedAdam) -> None:
