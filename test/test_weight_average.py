@@ -62,3 +62,19 @@ def test_evaluator_scores_the_average_not_the_live_weights(tmp_path):
     last, _ = build_models(load_checkpoint(out / "checkpoint.pt"))
     pairs = zip(best.state_dict().values(), last.state_dict().values(), strict=True)
     assert any(not torch.equal(a, b) for a, b in pairs)
+
+
+def test_best_pt_holds_the_weights_that_were_evaluated(tmp_path):
+    """An evaluation of weights other than the live ones (the average) that is a
+    new best writes exactly those weights to best.pt; the live model is untouched."""
+    cfg = small_config(write_box_map(tmp_path), steps=1_000)
+    trainer = Trainer(cfg, tmp_path / "run")
+    (tmp_path / "run").mkdir()
+    live = {k: v.clone() for k, v in trainer.shared.actor_critic.state_dict().items()}
+    evaluated = {k: v + 0.5 if v.is_floating_point() else v for k, v in live.items()}
+    summary = {"reward_mean": 0.0, "steps_mean": 10.0, "success_pct": 50.0, "spl_pct": 25.0}
+    assert trainer.on_evaluation(1_000, 10, summary, evaluated, False) is False
+    saved = load_checkpoint(tmp_path / "run" / "best.pt")["actor_critic"]
+    assert list(saved) == list(evaluated)
+    assert all(torch.equal(saved[k], evaluated[k]) for k in evaluated)
+    assert all(torch.equal(v, live[k]) for k, v in trainer.shared.actor_critic.state_dict().items())

@@ -164,6 +164,9 @@ def coordinator() -> list[str]:
             stops.append(on_evaluation(1000 * (i + 1), 10 * (i + 1), summary, weights, False))
         columns = [line.split(",") for line in (out / "progress.csv").read_text().splitlines()]
         wall = columns[0].index("wall_seconds")
+        best = torch.load(out / "best.pt", map_location="cpu", weights_only=True)
+        best_lines = [f"best.pt keys: {sorted(best)} counters: {sorted(best['counters'])}"]
+        best_lines += [tensor_line(f"best.pt actor_critic.{k}", v) for k, v in best["actor_critic"].items()]
         return [
             "== coordinator",
             f"stops: {stops} {trainer.stop_reason!r}",
@@ -172,6 +175,7 @@ def coordinator() -> list[str]:
             *(",".join(c for j, c in enumerate(row) if j != wall) for row in columns),
             *(line.split(" ", 2)[2] for line in (out / "run.log").read_text().splitlines()),
             f"files: {sorted(p.name for p in out.iterdir())}",
+            *best_lines,
         ]
 
 

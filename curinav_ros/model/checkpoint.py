@@ -44,14 +44,20 @@ def save_checkpoint(
     counters: dict[str, float],
     optim_ac: dict | None = None,
     optim_icm: dict | None = None,
+    actor_critic_weights: dict[str, torch.Tensor] | None = None,
 ) -> None:
+    """Write a run's checkpoint atomically. ``actor_critic_weights``, a state dict of
+    ``actor_critic``'s network, is saved in place of its own weights (best.pt: the
+    weights that were evaluated)."""
+    if actor_critic_weights is None:
+        actor_critic_weights = actor_critic.state_dict()
     data = {
         "format": FORMAT,
         "version": VERSION,
         "network": actor_critic.spec.to_dict(),
         "icm_network": icm.spec.to_dict() if icm is not None else None,
         "obs_size": observation_size(actor_critic.spec.num_beams),
-        "actor_critic": actor_critic.state_dict(),
+        "actor_critic": actor_critic_weights,
         "icm": icm.state_dict() if icm is not None else None,
         "optim_actor_critic": optim_ac,
         "optim_icm": optim_icm,

@@ -400,14 +400,17 @@ class Trainer:
             "choose another --out, or start over with --overwrite (deletes those files)"
         )
 
-    def _save(self, name: str = CHECKPOINT, actor_critic: ActorCritic | None = None) -> Path:
+    def _save(self, name: str = CHECKPOINT, weights: dict[str, torch.Tensor] | None = None) -> Path:
+        """Write ``name`` in the run directory: the shared models, or with ``weights``
+        the actor-critic weights that were evaluated, beside the counters."""
         sh = self.shared
         counters = dict(self.counters, best_success=self.best_success)
         path = self.out / name
         with self.pool.saving():  # e.g. no gradient applied half way by a remote worker
             save_checkpoint(
                 path,
-                actor_critic=actor_critic or sh.actor_critic,
+                actor_critic=sh.actor_critic,
+                actor_critic_weights=weights,
                 icm=sh.icm,
                 config=self.config,
                 counters=counters,
@@ -544,9 +547,7 @@ class Trainer:
         if progress:
             self.log.console(row, self.best_success)
         if verdict.new_best:
-            snapshot = ActorCritic(self.shared.actor_critic.spec)
-            snapshot.load_state_dict(weights)
-            path = self._save(BEST, actor_critic=snapshot)
+            path = self._save(BEST, weights=weights)
             if self.on_best is not None and self.on_best(path, row):
                 self.stop_reason = "best.pt passed the on_best check"
                 return True
