@@ -166,19 +166,18 @@ def check_laser_mount(mount: LaserMount, name: str) -> None:
     def bad(field_: str, value: Any, why: str) -> ConfigError:
         return ConfigError(f"{field_} has an invalid value {value!r} ({why})")
 
-    m = mount
-    if not all(math.isfinite(v) for v in (m.x, m.y, m.yaw)):
-        raise bad(name, (m.x, m.y, m.yaw), "finite numbers")
-    if math.hypot(m.x, m.y) > MAX_MOUNT_OFFSET_M:
-        raise bad(name, (m.x, m.y), f"more than {MAX_MOUNT_OFFSET_M:g} m from base_link")
-    if abs(m.yaw) > math.pi:
-        raise bad(f"{name}.yaw", m.yaw, "in [-pi, pi] rad")
+    if not all(math.isfinite(v) for v in (mount.x, mount.y, mount.yaw)):
+        raise bad(name, (mount.x, mount.y, mount.yaw), "finite numbers")
+    if math.hypot(mount.x, mount.y) > MAX_MOUNT_OFFSET_M:
+        raise bad(name, (mount.x, mount.y), f"more than {MAX_MOUNT_OFFSET_M:g} m from base_link")
+    if abs(mount.yaw) > math.pi:
+        raise bad(f"{name}.yaw", mount.yaw, "in [-pi, pi] rad")
 
 
 def parse_laser_mount(text: str, name: str) -> LaserMount:
     """``"x, y, yaw"`` (metres, radians; brackets and spaces allowed, as nav2 writes a
     footprint) as a checked LaserMount; ConfigError naming ``name`` and the text otherwise."""
-    parts = [p for p in text.strip().strip("[]").replace(",", " ").split()]
+    parts = text.strip().strip("[]").replace(",", " ").split()
     try:
         values = [float(p) for p in parts]
     except ValueError:
