@@ -107,6 +107,14 @@ class ObservationConfig:
     #   goal, and still rising (slowly) at 50 m.
     goal_encoding: str = "linear"
     goal_distance_scale: float = 1.0  # m, the knee of the "log" encoding
+    # The visit memory (visits.py): where the robot has been in this episode, from its own
+    # odometry, as visit_sectors egocentric values between the laser and the goal in the
+    # observation. 0 = off, the paper's observation (not in the paper: ours).
+    visit_sectors: int = 0
+    visit_radius_m: float = 2.0  # m: the trail within this distance of the robot counts
+    visit_spacing_m: float = 0.25  # m driven between two crumbs of the trail
+    visit_saturation: float = 4.0  # crumbs in one sector for the value 1.0
+    visit_capacity: int = 512  # crumbs kept per episode (128 m of trail); the oldest go first
 
 
 # How a simulated scanner reports a reading (scan_adapter.py reads them back):
@@ -242,6 +250,16 @@ class SimConfig:
             raise ConfigError(
                 f"{where}: observation.goal_distance_scale must be > 0 m, got {o.goal_distance_scale!r}"
             )
+        visit_checks = (
+            ("visit_sectors", o.visit_sectors >= 0, ">= 0 (0: off)"),
+            ("visit_radius_m", o.visit_radius_m > 0.0, "> 0 m"),
+            ("visit_spacing_m", 0.0 < o.visit_spacing_m < o.visit_radius_m, "> 0 m and below visit_radius_m"),
+            ("visit_saturation", o.visit_saturation > 0.0, "> 0"),
+            ("visit_capacity", o.visit_capacity >= 1, ">= 1"),
+        )
+        for name, ok, need in visit_checks:
+            if not ok:
+                raise ConfigError(f"{where}: observation.{name} must be {need}, got {getattr(o, name)!r}")
 
         self._validate_randomization(where)
 

@@ -5,9 +5,12 @@ networks read. It holds no simulator state: the ROS policy node calls it on
 real LaserScans (after adapting them to the model's beams).
 
 Layout (SPEC: Observation, with map-independent scaling):
-``[ranges / max_range (num_beams), f(goal_distance), sin(theta), cos(theta)]``
-where theta is the goal bearing in the robot frame and f the goal-distance
-encoding of ``ObservationConfig.goal_encoding`` (stored in every checkpoint
+``[ranges / max_range (num_beams), visits (visit_sectors), f(goal_distance), sin(theta), cos(theta)]``
+where the visit memory's sector values (``core/visits.py``: where the robot
+has been this episode, from its odometry) are there only with
+``ObservationConfig.visit_sectors`` > 0 (0 by default, the paper's
+observation), theta is the goal bearing in the robot frame and f the
+goal-distance encoding of ``ObservationConfig.goal_encoding`` (stored in every checkpoint
 with the rest of the simulator config, so a policy is always fed the encoding
 it was trained with):
 
@@ -55,8 +58,8 @@ def encode_goal_distance(
     return np.log1p(d / scale) / np.log1p(max_range / scale)
 
 
-def observation_size(num_beams: int) -> int:
-    return num_beams + GOAL_FEATURES
+def observation_size(num_beams: int, visit_sectors: int = 0) -> int:
+    return num_beams + visit_sectors + GOAL_FEATURES
 
 
 def make_observation(
@@ -66,10 +69,12 @@ def make_observation(
     max_range: float,
     out: np.ndarray | None = None,
     encoding: ObservationConfig | None = None,
+    visits: np.ndarray | None = None,
 ) -> np.ndarray:
-    """Observation(s) from ranges (..., beams), pose (..., 3: x, y, yaw), goal (..., 2).
+    """Observation(s) from ranges (..., beams), pose (..., 3: x, y, yaw), goal (..., 2)
+    and, with the visit memory, its sector values ``visits`` (..., sectors).
 
-    Returns float32 (..., beams + 3). ``pose`` and ``goal`` broadcast against
+    Returns float32 (..., beams + sectors + 3). ``pose`` and ``goal`` broadcast against
     the leading shape of ``ranges``. ``encoding`` is the policy's
     ``SimConfig.observation`` (None: the default, "linear"). One compiled loop
     does the work, for the simulator's batches and for a robot's single scan alike.
@@ -83,7 +88,14 @@ def make_observation(
         pose = np.broadcast_to(pose, lead + pose.shape[-1:])
     if goal.shape[:-1] != lead:
         goal = np.broadcast_to(goal, lead + goal.shape[-1:])
-    shape = lead + (beams + GOAL_FEATURES,)
+    sectors = 0 if visits is None else int(np.shape(visits)[-1])
+    if sectors != (encoding or _DEFAULT_ENCODING).visit_sectors:
+        raise ValueError(
+            f"the observation has visit_sectors {(encoding or _DEFAULT_ENCODING).visit_sectors}, "
+            f"got {sectors} visit values"
+        )
+    size = beams + sectors + GOAL_FEATURES
+    shape = lead + (size,)
     target = out
     if target is None or target.dtype != np.float32 or not target.flags.c_contiguous or target.shape != shape:
         target = np.empty(shape, dtype=np.float32)
@@ -94,8 +106,11 @@ def make_observation(
         float(max_range),
         mode,
         scale,
-        target.reshape(-1, beams + GOAL_FEATURES),
+        beams + sectors,
+        target.reshape(-1, size),
     )
+    if sectors:
+        target[..., beams : beams + sectors] = np.broadcast_to(visits, lead + (sectors,))
     if out is None:
         return target
     if target is not out:
@@ -106,10 +121,11 @@ def make_observation(
 # Compiled when this module is imported (explicit signature), not at the first
 # call: a ROS policy node must not stall on its first scan after a goal.
 @njit(
-    "void(float64[:, ::1], float64[:, ::1], float64[:, ::1], float64, int64, float64, float32[:, ::1])",
+    "void(float64[:, ::1], float64[:, ::1], float64[:, ::1], float64, int64, float64, int64, "
+    "float32[:, ::1])",
     cache=True,
 )
-def _observation_kernel(ranges, pose, goal, max_range, mode, scale, out):  # pragma: no cover - compiled
+def _observation_kernel(ranges, pose, goal, max_range, mode, scale, goal_at, out):  # pragma: no cover
     beams = ranges.shape[1]
     log_norm = np.log1p(max_range / scale)
     for b in range(ranges.shape[0]):
@@ -125,11 +141,11 @@ def _observation_kernel(ranges, pose, goal, max_range, mode, scale, out):  # pra
         bearing = wrap_scalar(np.arctan2(dy, dx) - pose[b, 2])
         d = np.hypot(dx, dy)
         if mode == 0:
-            out[b, beams] = d / max_range
+            out[b, goal_at] = d / max_range
         else:
-            out[b, beams] = np.log1p(d / scale) / log_norm
-        out[b, beams + 1] = np.sin(bearing)
-        out[b, beams + 2] = np.cos(bearing)
+            out[b, goal_at] = np.log1p(d / scale) / log_norm
+        out[b, goal_at + 1] = np.sin(bearing)
+        out[b, goal_at + 2] = np.cos(bearing)
 
 
 def make_observation_numpy(
@@ -138,6 +154,7 @@ def make_observation_numpy(
     goal: np.ndarray,
     max_range: float,
     encoding: ObservationConfig | None = None,
+    visits: np.ndarray | None = None,
 ) -> np.ndarray:
     """Plain-numpy statement of ``make_observation`` (the reference the tests compare to)."""
     ranges = np.asarray(ranges, dtype=np.float64)
@@ -146,10 +163,13 @@ def make_observation_numpy(
     dx = goal[..., 0] - pose[..., 0]
     dy = goal[..., 1] - pose[..., 1]
     bearing = wrap_angle(np.arctan2(dy, dx) - pose[..., 2])
-    beams = ranges.shape[-1]
-    out = np.empty(ranges.shape[:-1] + (beams + GOAL_FEATURES,), dtype=np.float32)
-    out[..., :beams] = np.clip(ranges, 0.0, max_range) / max_range
-    out[..., beams] = encode_goal_distance(np.hypot(dx, dy), max_range, encoding)
-    out[..., beams + 1] = np.sin(bearing)
-    out[..., beams + 2] = np.cos(bearing)
+    lead = ranges.shape[:-1]
+    parts = [np.clip(ranges, 0.0, max_range) / max_range]
+    if visits is not None:
+        visits = np.asarray(visits, dtype=np.float64)
+        parts.append(np.broadcast_to(visits, lead + visits.shape[-1:]))
+    distance = encode_goal_distance(np.hypot(dx, dy), max_range, encoding)
+    goal_part = np.stack([distance, np.sin(bearing), np.cos(bearing)], axis=-1)
+    parts.append(np.broadcast_to(goal_part, lead + (GOAL_FEATURES,)))
+    out = np.concatenate(parts, axis=-1).astype(np.float32)
     return out

@@ -22,6 +22,7 @@ from curinav_ros.core.maps import OccupancyMap, load_map
 from curinav_ros.core.observation import make_observation, observation_size
 from curinav_ros.core.sensor import RandomizedRobots
 from curinav_ros.core.task import Episode, EpisodeSampler, compute_reward
+from curinav_ros.core.visits import VisitMemory
 from curinav_ros.core.world import NUM_ACTIONS, World
 
 
@@ -116,6 +117,9 @@ class NavSim:
         self._rngs: list[np.random.Generator] = [np.random.default_rng() for _ in range(b)]
         # Sensor and body randomization (core/sensor.py); None: the paper's exact robot.
         self.randomized = RandomizedRobots(self.config, b) if self.config.randomization.enabled else None
+        # Each robot's trail this episode (core/visits.py); None: the paper's observation.
+        obs_cfg = self.config.observation
+        self.visits = VisitMemory(obs_cfg, b) if obs_cfg.visit_sectors > 0 else None
 
     @property
     def map(self) -> OccupancyMap:
@@ -123,7 +127,7 @@ class NavSim:
 
     @property
     def obs_size(self) -> int:
-        return observation_size(self.config.laser.num_beams)
+        return observation_size(self.config.laser.num_beams, self.config.observation.visit_sectors)
 
     # -- episodes ------------------------------------------------------------
     def reset(self, seed: int | Sequence[int] | None = None) -> np.ndarray:
@@ -205,6 +209,8 @@ class NavSim:
         self.steps[i] = 0
         if self.randomized is not None:
             self.randomized.start(i)
+        if self.visits is not None:
+            self.visits.reset([i])
         self.cap[i] = self._in_steps(self.episode_cap(ep))
         if self.config.task.step_cap_per_geodesic > 0.0:
             self.geodesic[i] = self.episode_geodesic(ep)
@@ -223,8 +229,9 @@ class NavSim:
             ranges = self.randomized.scan(self.world, pose, listed)
         else:
             ranges = self.world.scan(pose[:, 0], pose[:, 1], pose[:, 2])
+        visits = None if self.visits is None else self.visits.observe(pose, robots)
         obs = make_observation(
-            ranges, pose, goal, self.config.laser.max_range, encoding=self.config.observation
+            ranges, pose, goal, self.config.laser.max_range, encoding=self.config.observation, visits=visits
         )
         if robots is None:
             self.ranges, self.obs = ranges, obs

@@ -28,8 +28,9 @@ class CuriNavEnv(gym.Env):
     ) -> None:
         self.sim = NavSim(map, num_robots=1, config=config, max_steps=max_steps)
         beams = self.sim.config.laser.num_beams
-        low = np.concatenate([np.zeros(beams + 1), [-1.0, -1.0]]).astype(np.float32)
-        high = np.concatenate([np.ones(beams), [np.inf, 1.0, 1.0]]).astype(np.float32)
+        visits = self.sim.config.observation.visit_sectors  # the visit memory's values, in [0, 1]
+        low = np.concatenate([np.zeros(beams + visits + 1), [-1.0, -1.0]]).astype(np.float32)
+        high = np.concatenate([np.ones(beams + visits), [np.inf, 1.0, 1.0]]).astype(np.float32)
         self.observation_space = gym.spaces.Box(low=low, high=high, dtype=np.float32)
         self.action_space = gym.spaces.Discrete(NUM_ACTIONS)
 

@@ -1,7 +1,7 @@
 """``curinav export MODEL --onnx``: a checkpoint's actor-critic as an ONNX graph.
 
-One decision step with the recurrent state explicit: inputs ``obs`` (B, beams + 3)
-and, for an LSTM policy, ``h`` and ``c`` (B, cells); outputs ``logits`` (B, 3),
+One decision step with the recurrent state explicit: inputs ``obs`` (B, beams +
+visit values + 3; ``core/observation.py``) and, for an LSTM policy, ``h`` and ``c`` (B, cells); outputs ``logits`` (B, 3),
 ``value`` (B,) and ``h_out``, ``c_out``. The batch axis is dynamic. The input
 normalization (z-scores, laser gain) is inside the graph. The observation
 contract the runtime needs (``runtime/onnx_policy.py`` reads and checks it) is
@@ -22,6 +22,7 @@ import torch
 from torch import nn
 
 from curinav_ros.core.files import atomic_write_bytes
+from curinav_ros.core.observation import observation_size
 from curinav_ros.model.checkpoint import build_models, load_checkpoint
 from curinav_ros.model.networks import ActorCritic
 from curinav_ros.runtime.onnx_policy import FORMAT, VERSION, contract_metadata
@@ -65,7 +66,7 @@ def export_onnx(checkpoint: str | Path, out: str | Path) -> Path:
     model.eval()
     spec = model.spec
     config = data["train_config_obj"]
-    obs = torch.zeros(2, spec.num_beams + 3)
+    obs = torch.zeros(2, observation_size(spec.num_beams, spec.visit_features))
     names_in, names_out = ["obs"], ["logits", "value"]
     args: tuple[torch.Tensor, ...] = (obs,)
     if spec.use_lstm:

@@ -56,7 +56,7 @@ def save_checkpoint(
         "version": VERSION,
         "network": actor_critic.spec.to_dict(),
         "icm_network": icm.spec.to_dict() if icm is not None else None,
-        "obs_size": observation_size(actor_critic.spec.num_beams),
+        "obs_size": observation_size(actor_critic.spec.num_beams, actor_critic.spec.visit_features),
         "actor_critic": actor_critic_weights,
         "icm": icm.state_dict() if icm is not None else None,
         "optim_actor_critic": optim_ac,
@@ -105,10 +105,16 @@ def load_checkpoint(path: str | Path) -> dict[str, Any]:
     except ConfigError as exc:
         raise CheckpointError(str(exc)) from None
     sim: SimConfig = data["train_config_obj"].sim
-    if data["obs_size"] != observation_size(spec.num_beams) or spec.num_beams != sim.laser.num_beams:
+    obs_size = observation_size(spec.num_beams, spec.visit_features)
+    if data["obs_size"] != obs_size or spec.num_beams != sim.laser.num_beams:
         raise CheckpointError(
             f"{path}: observation size mismatch: network reads {spec.num_beams} beams "
             f"(obs {data['obs_size']}), its simulator config has {sim.laser.num_beams}"
+        )
+    if spec.visit_features != sim.observation.visit_sectors:
+        raise CheckpointError(
+            f"{path}: observation size mismatch: network reads {spec.visit_features} visit values, "
+            f"its simulator config has observation.visit_sectors {sim.observation.visit_sectors}"
         )
     data["network_spec"] = spec
     data["icm_spec"] = icm_spec

@@ -218,6 +218,12 @@ class TrainConfig:
             if not ok:
                 raise ConfigError(f"{where}: {name} has an invalid value {value!r}")
         self.sim.validate(f"{where}: sim")
+        if self.network.input_normalization == "zscore" and self.sim.observation.visit_sectors > 0:
+            raise ConfigError(
+                f"{where}: network.input_normalization 'zscore' has statistics for the laser and the goal "
+                f"only, not for the visit memory (sim.observation.visit_sectors "
+                f"{self.sim.observation.visit_sectors}); use 'scale'"
+            )
         zscore_stats_for(self.network, self.sim, where)  # a bad statistics file fails here
         # map names and paths (generator specs were checked when parsed)
         named = [("run.maps", i, e) for i, e in enumerate(self.run.maps) if isinstance(e, str)]

@@ -1,10 +1,11 @@
 """The actor-critic and the Intrinsic Curiosity Module (SPEC.md: Networks).
 
-Observations are ``[laser (num_beams), goal (3)]`` as made by
-``core.observation.make_observation``. With ``input_normalization: zscore``
-both networks first z-score their inputs with the statistics their spec holds
-(``model/normalization.py``); "scale" feeds the observation as is. The
-specs (``NetworkSpec``, ``IcmSpec``) and their factory are in ``model/specs.py``.
+Observations are ``[laser (num_beams), visits (visit_features), goal (3)]`` as made by
+``core.observation.make_observation`` (no visits unless the model has the visit
+memory). With ``input_normalization: zscore`` both networks first z-score their
+inputs with the statistics their spec holds (``model/normalization.py``); "scale"
+feeds the observation as is. The specs (``NetworkSpec``, ``IcmSpec``) and their
+factory are in ``model/specs.py``.
 """
 
 from __future__ import annotations
@@ -62,7 +63,7 @@ def _register_zscore(
 
 class ActorCritic(nn.Module):
     """laser -> conv(8,k5,s2) ELU -> conv(8,k3,s2) ELU -> FC64 ELU -> FC16 ELU;
-    [., goal] -> LSTM16 (optional); [., goal] -> policy logits and value."""
+    [., visits, goal] -> LSTM16 (optional); [., goal] -> policy logits and value."""
 
     def __init__(self, spec: NetworkSpec) -> None:
         super().__init__()
@@ -75,7 +76,7 @@ class ActorCritic(nn.Module):
         self.fc1 = nn.Linear(s.conv_channels * n, s.fc1)
         self.fc2 = nn.Linear(s.fc1, s.fc2)
         self.feature_norm = nn.LayerNorm(s.fc2) if s.feature_norm else None
-        core_out = s.fc2 + GOAL_FEATURES
+        core_out = s.fc2 + s.visit_features + GOAL_FEATURES
         if s.use_lstm:
             self.lstm = nn.LSTMCell(core_out, s.lstm_cells)
             core_out = s.lstm_cells
@@ -90,7 +91,7 @@ class ActorCritic(nn.Module):
 
     def embed(self, obs: torch.Tensor) -> torch.Tensor:
         """Per-step features before the LSTM, for any leading batch shape (..., obs):
-        [conv/FC features, goal inputs], both from the normalized observation. This is
+        [conv/FC features, visit and goal inputs], all from the normalized observation. This is
         the one place the input normalization is applied (forward and unroll both
         start here and take the heads' goal inputs from its last GOAL_FEATURES)."""
         lead = obs.shape[:-1]
@@ -98,14 +99,14 @@ class ActorCritic(nn.Module):
         if self.zscore:
             obs = (obs - self.input_mean) / self.input_std
         laser = obs[:, : self.spec.num_beams] * self.spec.laser_gain
-        goal = obs[:, self.spec.num_beams :]
+        context = obs[:, self.spec.num_beams :]  # the visit memory's values (if any), the goal
         x = F.elu(self.conv1(laser.unsqueeze(1)))
         x = F.elu(self.conv2(x))
         x = F.elu(self.fc1(x.flatten(1)))
         x = F.elu(self.fc2(x))
         if self.feature_norm is not None:
             x = self.feature_norm(x)
-        return torch.cat([x, goal], dim=1).reshape(*lead, -1)
+        return torch.cat([x, context], dim=1).reshape(*lead, -1)
 
     def heads(self, core: torch.Tensor, goal: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         z = torch.cat([core, goal], dim=-1)

@@ -16,7 +16,7 @@ from dataclasses import asdict, dataclass, field
 from typing import Any, Protocol, TypeVar
 
 from curinav_ros.core.config import ConfigError, SimConfig, build_dataclass
-from curinav_ros.core.observation import GOAL_FEATURES
+from curinav_ros.core.observation import observation_size
 from curinav_ros.core.world import NUM_ACTIONS
 from curinav_ros.model.normalization import (
     NormalizationError,
@@ -54,12 +54,15 @@ class NetworkSpec:
     fc2: int = 16
     lstm_cells: int = 16
     num_actions: int = NUM_ACTIONS
+    # Inputs of the visit memory between the laser and the goal (sim.observation.visit_sectors;
+    # 0: none, the paper's observation). They enter the recurrent core beside the goal.
+    visit_features: int = 0
     # LayerNorm on the trunk's features (after fc2) before the LSTM and heads; off =
     # the paper's network. Unbounded ELU features let the LSTM's gates saturate,
     # after which its output no longer depends on the input and gets no gradient.
     feature_norm: bool = False
     # "scale": the observation as is (SPEC.md's map-independent scaling); "zscore":
-    # (obs - input_mean) / input_std per input (num_beams + 3 values each), the
+    # (obs - input_mean) / input_std per input (num_beams + visit_features + 3 values each), the
     # authors' normalization with statistics of the training map (normalization.py).
     input_normalization: str = "scale"
     input_mean: tuple[float, ...] = field(default=(), metadata={"parse": parse_float_tuple})
@@ -68,7 +71,7 @@ class NetworkSpec:
     def __post_init__(self) -> None:
         """A spec that exists is usable: its input normalization fits the network's input
         (NormalizationError otherwise), so the networks built from it need not check."""
-        size = self.num_beams + GOAL_FEATURES
+        size = observation_size(self.num_beams, self.visit_features)
         check_normalization(self.input_normalization, self.input_mean, self.input_std, size, "network")
 
     def to_dict(self) -> dict:
@@ -123,6 +126,7 @@ def model_specs(config: ModelConfig) -> tuple[NetworkSpec, IcmSpec | None]:
         laser_gain=net.laser_gain,
         feature_norm=net.feature_norm,
         lstm_cells=net.lstm_cells,
+        visit_features=config.sim.observation.visit_sectors,
         **network_normalization(stats),
     )
     icm = None

@@ -11,7 +11,8 @@ taken from the model file. ``policy_node`` drives with it; so can any loop::
     action = nav.step(ranges, angle_min, angle_increment, range_min, range_max, pose, goal)
     linear, angular = nav.action_to_twist(action, rate_hz)
 
-Per-episode state (the policy's LSTM state and the scan adapter's held beams)
+Per-episode state (the policy's LSTM state, the scan adapter's held beams and, for a
+model with the visit memory, the trail of poses it has seen: ``core/visits.py``)
 is cleared by ``reset()`` and, unless ``reset_on_new_goal`` is False, by a
 ``step`` with a goal other than the previous step's.
 """
@@ -29,6 +30,7 @@ from curinav_ros.core.observation import make_observation
 from curinav_ros.core.robots import LaserMount, RobotProfile, load_profile
 from curinav_ros.core.scan_adapter import AdaptedScan, ScanAdapter, ScanAdapterConfig
 from curinav_ros.core.scan_mount import reproject_scan
+from curinav_ros.core.visits import VisitMemory
 from curinav_ros.core.world import FORWARD, TURN_LEFT, TURN_RIGHT
 from curinav_ros.runtime.models import PolicyBackend, load_policy
 
@@ -71,6 +73,7 @@ class Navigator:
         self.goal_tolerance = sim.task.goal_radius if goal_tolerance is None else float(goal_tolerance)
         self.reset_on_new_goal = reset_on_new_goal
         self.last_scan: AdaptedScan | None = None  # the latest step's adapted scan
+        self.visits = VisitMemory(sim.observation) if sim.observation.visit_sectors > 0 else None
         self._goal: tuple[float, float] | None = None
 
     @classmethod
@@ -121,9 +124,12 @@ class Navigator:
 
     # -- episodes ---------------------------------------------------------------
     def reset(self) -> None:
-        """Start a new episode: the policy's recurrent state and the held beams are cleared."""
+        """Start a new episode: the policy's recurrent state, the held beams and the visit
+        memory's trail are cleared."""
         self.policy.reset()
         self.adapter.reset_memory()
+        if self.visits is not None:
+            self.visits.reset()
         self._goal = None
 
     # -- deciding ---------------------------------------------------------------
@@ -141,7 +147,9 @@ class Navigator:
         """The observation vector the policy reads for this scan (a LaserScan's fields;
         ``angle_max`` defaults to the one the readings' count implies), ``pose`` (x, y, yaw)
         and ``goal`` (x, y), both in the same (odometry) frame. Raises ``ScanError`` for a
-        scan that cannot be used. It advances the held-beam memory: call it once per scan."""
+        scan that cannot be used. It advances the held-beam memory and the visit memory (the
+        pose is a crumb of the trail when it is far enough from the last): call it once per
+        scan."""
         ranges = np.asarray(scan_ranges, dtype=np.float64)
         if angle_max is None:
             angle_max = angle_min + angle_increment * (ranges.shape[0] - 1)
@@ -156,9 +164,11 @@ class Navigator:
         self.last_scan = self.adapter.adapt(*fields)
         pose_ = np.asarray(pose, dtype=np.float64)[:3]
         goal_ = np.asarray(goal, dtype=np.float64)[:2]
+        visits = None if self.visits is None else self.visits.observe(pose_)[0]
         return make_observation(
-            self.last_scan.ranges, pose_, goal_, self.laser.max_range, encoding=self.sim_config.observation
-        )
+            self.last_scan.ranges, pose_, goal_, self.laser.max_range, encoding=self.sim_config.observation,
+            visits=visits,
+        )  # fmt: skip
 
     def step(
         self,

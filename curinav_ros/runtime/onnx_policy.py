@@ -37,7 +37,7 @@ def contract_metadata(sim: SimConfig, num_actions: int, lstm_cells: int) -> dict
     laser, robot = sim.laser, sim.robot
     return {
         "sim_config": json.dumps(sim.to_dict(), sort_keys=True),
-        "obs_size": str(observation_size(laser.num_beams)),
+        "obs_size": str(observation_size(laser.num_beams, sim.observation.visit_sectors)),
         "num_beams": str(laser.num_beams),
         "fov_deg": repr(float(laser.fov_deg)),
         "max_range": repr(float(laser.max_range)),
@@ -155,10 +155,12 @@ class OnnxPolicy:
                 f"contract (inputs {want_in}, outputs {want_out} for lstm_cells {cells})"
             )
         n_obs = _dim(inputs["obs"], "input 'obs'", path)
-        if n_obs != observation_size(sim.laser.num_beams):
+        visits = sim.observation.visit_sectors
+        if n_obs != observation_size(sim.laser.num_beams, visits):
             raise ModelError(
                 f"{path}: observation contract mismatch: the graph reads {n_obs} values, the contract's "
-                f"{sim.laser.num_beams} beams + 3 goal features make {observation_size(sim.laser.num_beams)}"
+                f"{sim.laser.num_beams} beams + {visits} visit values + 3 goal features make "
+                f"{observation_size(sim.laser.num_beams, visits)}"
             )
         for name in want_in[1:]:
             if _dim(inputs[name], f"input '{name}'", path) != cells:
@@ -174,7 +176,7 @@ class OnnxPolicy:
 
     @property
     def obs_size(self) -> int:
-        return observation_size(self.num_beams)
+        return observation_size(self.num_beams, self.sim_config.observation.visit_sectors)
 
     def reset(self) -> None:
         self._state = self.initial_batch_state(1)

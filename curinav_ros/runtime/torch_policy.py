@@ -15,6 +15,7 @@ import numpy as np
 import torch
 
 from curinav_ros.core.config import SimConfig
+from curinav_ros.core.observation import observation_size
 from curinav_ros.model.checkpoint import CheckpointError, build_models, load_checkpoint
 from curinav_ros.model.networks import ActorCritic, LstmState, step_inference
 from curinav_ros.resources import (  # the bundled models' names stay importable from here
@@ -64,7 +65,7 @@ class Policy:
 
     @property
     def obs_size(self) -> int:
-        return self.model.spec.num_beams + 3
+        return observation_size(self.model.spec.num_beams, self.model.spec.visit_features)
 
     def reset(self) -> None:
         self._state = self.model.initial_state(1)

@@ -32,7 +32,7 @@ import torch.nn.functional as F
 
 from curinav_ros.core.config import SimConfig
 from curinav_ros.core.maps import OccupancyMap
-from curinav_ros.core.observation import GOAL_FEATURES
+from curinav_ros.core.observation import observation_size
 from curinav_ros.core.sim import NavSim
 from curinav_ros.core.world import FORWARD
 from curinav_ros.model.networks import ActorCritic, step_inference
@@ -259,10 +259,11 @@ def diagnose(
     cfg = config or DiagnoseConfig()
     cfg.check()
     sim = NavSim(map_, num_robots=cfg.states, config=sim_config, max_steps=cfg.max_steps)
-    if sim.obs_size != model.spec.num_beams + GOAL_FEATURES:
+    if sim.obs_size != observation_size(model.spec.num_beams, model.spec.visit_features):
         raise ValueError(
-            f"diagnose: the network reads {model.spec.num_beams} beams, the simulator config has "
-            f"{sim.config.laser.num_beams}"
+            f"diagnose: the network reads {model.spec.num_beams} beams and {model.spec.visit_features} "
+            f"visit values, the simulator config has {sim.config.laser.num_beams} and "
+            f"{sim.config.observation.visit_sectors}"
         )
     obs = sim.reset(seed=cfg.seed)
     was_training = model.training
