@@ -77,7 +77,8 @@ def test_make_observation_puts_the_visits_between_the_laser_and_the_goal() -> No
     visits = rng.uniform(0, 1, (4, 8)).astype(np.float32)
     obs = make_observation(ranges, pose, goal, 7.0, encoding=MEMORY, visits=visits)
     assert obs.shape == (4, observation_size(72, 8)) == (4, 83)
-    np.testing.assert_allclose(obs, make_observation_numpy(ranges, pose, goal, 7.0, MEMORY, visits), atol=1e-6)
+    reference = make_observation_numpy(ranges, pose, goal, 7.0, MEMORY, visits)
+    np.testing.assert_allclose(obs, reference, atol=1e-6)
     np.testing.assert_array_equal(obs[:, 72:80], visits)
     plain = make_observation(ranges, pose, goal, 7.0)
     np.testing.assert_array_equal(obs[:, :72], plain[:, :72])
@@ -208,3 +209,19 @@ def test_a_short_training_run_trains_with_the_memory_and_saves_it(tmp_path) -> N
     assert data["network"]["visit_features"] == 8
     policy = load_policy(out / "best.pt")
     assert policy.obs_size == 83
+
+
+def test_the_candidate_config_builds_a_network_that_reads_the_memory() -> None:
+    from curinav_ros.model.config import load_train_config
+    from curinav_ros.model.networks import ActorCritic
+    from curinav_ros.model.specs import model_specs
+
+    config = load_train_config("generalist_lstm64_visits_icm_entropy")
+    config.validate("test")
+    assert config.variant == "generalist_lstm64_visits_icm_entropy"
+    spec, _ = model_specs(config)
+    assert (spec.visit_features, spec.lstm_cells) == (8, 64)
+    model = ActorCritic(spec)
+    assert model.lstm.input_size == spec.fc2 + 8 + 3
+    logits, value, _ = model(torch.zeros(2, observation_size(72, 8)), model.initial_state(2))
+    assert logits.shape == (2, 3) and value.shape == (2,)

@@ -1,14 +1,14 @@
 """``curinav export MODEL --onnx``: a checkpoint's actor-critic as an ONNX graph.
 
 One decision step with the recurrent state explicit: inputs ``obs`` (B, beams +
-visit values + 3; ``core/observation.py``) and, for an LSTM policy, ``h`` and ``c`` (B, cells); outputs ``logits`` (B, 3),
-``value`` (B,) and ``h_out``, ``c_out``. The batch axis is dynamic. The input
-normalization (z-scores, laser gain) is inside the graph. The observation
-contract the runtime needs (``runtime/onnx_policy.py`` reads and checks it) is
-in the model's metadata: the checkpoint's whole simulator config (beams, field
-of view, maximum range, goal encoding, step sizes, goal radius) as JSON, the
-observation size, the actions and the recurrent cells, plus where it came from
-(variant, training maps, counters) for the reports of ``curinav evaluate``.
+visit values + 3; ``core/observation.py``) and, for an LSTM policy, ``h`` and ``c``
+(B, cells); outputs ``logits`` (B, 3), ``value`` (B,) and ``h_out``, ``c_out``. The
+batch axis is dynamic. The input normalization (z-scores, laser gain) is inside the
+graph. The observation contract the runtime needs (``runtime/onnx_policy.py`` reads
+and checks it) is in the model's metadata: the checkpoint's whole simulator config
+(beams, field of view, maximum range, goal encoding, step sizes, goal radius) as
+JSON, the observation size, the actions and the recurrent cells, plus where it came
+from (variant, training maps, counters) for the reports of ``curinav evaluate``.
 """
 
 from __future__ import annotations
