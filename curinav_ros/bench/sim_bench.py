@@ -13,11 +13,13 @@ import math
 import os
 import time
 from collections.abc import Callable
+from dataclasses import replace
 
 import numpy as np
 import pymunk
 
 from curinav_ros.core import NavSim, SimConfig, TaskConfig, World, prepare_map
+from curinav_ros.core.config import ObservationConfig
 from curinav_ros.core.floorplan import FAMILIES, generate_floorplan
 from curinav_ros.core.task import EpisodeSampler
 
@@ -26,6 +28,7 @@ FLOORPLAN_SIZE = (40.0, 30.0)  # m
 FLOORPLAN_RESOLUTION = 0.05  # m per cell, a typical SLAM map
 # the families built at that size (the dense family is made for small buildings at 0.01-0.02 m)
 BENCH_FAMILIES = tuple(f for f in FAMILIES if f != "dense")
+BENCH_VISIT_SECTORS = 8  # the visit memory of config/train/generalist_lstm64_visits_icm_entropy.yaml
 
 
 def _rate(fn: Callable[[], int], seconds: float) -> tuple[float, float]:
@@ -188,6 +191,10 @@ def bench_sim(
     steps1, steps1_cpu = _rate(_stepper(sim1, seed, 500), seconds)
     simb = NavSim(map_name, num_robots=batch)
     steps_b, steps_b_cpu = _rate(_stepper(simb, seed, 20), seconds)
+    # the same batch with the visit memory (core/visits.py) in its observation
+    visits = replace(SimConfig(), observation=replace(ObservationConfig(), visit_sectors=BENCH_VISIT_SECTORS))
+    simv = NavSim(map_name, num_robots=batch, config=visits)
+    steps_v, steps_v_cpu = _rate(_stepper(simv, seed, 20), seconds)
     extra = {**bench_floorplan(seed), **bench_map_switch(batch, seed)} if floorplan else {}
     return {
         **extra,
@@ -197,12 +204,16 @@ def bench_sim(
         "laser_speedup": laser / naive,
         "env_steps_per_s_b1": steps1,
         "robot_steps_per_s_batch": steps_b,
+        "robot_steps_per_s_batch_visits": steps_v,
+        "visit_memory_cost": steps_b / steps_v,  # time per step with the memory over without
         # per CPU second of this process
         "laser_scans_per_cpu_s": laser_cpu,
         "naive_laser_scans_per_cpu_s": naive_cpu,
         "laser_speedup_cpu": laser_cpu / naive_cpu,
         "env_steps_per_cpu_s_b1": steps1_cpu,
         "robot_steps_per_cpu_s_batch": steps_b_cpu,
+        "robot_steps_per_cpu_s_batch_visits": steps_v_cpu,
+        "visit_memory_cost_cpu": steps_b_cpu / steps_v_cpu,
         "laser_max_abs_diff_m": diff,
         "batch": float(batch),
         "wall_segments": float(world.segments.shape[0]),
