@@ -212,3 +212,33 @@ def test_plot_episodes_takes_the_evaluation_options(tmp_path, capsys):
     assert counts["timeout"] == round(row["timeout_pct"] * 4 / 100)
     assert main(["plot-episodes", *args[:-6], "--goal-distance", "40:50", "-o", str(out)]) == 2
     assert "40" in capsys.readouterr().err
+
+
+def test_plot_episodes_solved_by_draws_episodes_one_model_fails_and_the_other_solves(tmp_path, capsys):
+    """--solved-by: the episodes drawn are exactly those `curinav evaluate` scores as failed
+    by --model and solved by the other model, in order, at most --show of them."""
+    from curinav_ros.learning.eval.evaluation import evaluate
+    from curinav_ros.learning.eval.report import evaluation_config, evaluation_episodes
+    from curinav_ros.model.checkpoint import build_models, load_checkpoint
+    from curinav_ros.runtime import default_model_path
+
+    random_policy = tmp_path / "random.pt"
+    save_random_policy(random_policy, seed=3)
+    out = tmp_path / "pairs.png"
+    args = ["--model", str(random_policy), "--solved-by", str(default_model_path()), "--map", "map1",
+            "--episodes", "8", "--show", "2", "-o", str(out)]  # fmt: skip
+    assert main(["plot-episodes", *args]) == 0
+    assert out.read_bytes().startswith(PNG_MAGIC)
+    shown = [int(part.split(" ")[0]) for part in capsys.readouterr().out.split("episode ")[1:]]
+    success = {}
+    for name, path in (("random", random_policy), ("solver", default_model_path())):
+        data = load_checkpoint(path)
+        model, _ = build_models(data)
+        sim = evaluation_config(data["train_config_obj"].sim, None, None)
+        success[name] = evaluate(model, "map1", evaluation_episodes("map1", 8, None), sim).success
+    want = [i for i in range(8) if not success["random"][i] and success["solver"][i]][:2]
+    assert want and shown == want
+    # the other way round there is none (the random policy solves nothing the generalist fails)
+    swapped = ["--model", str(default_model_path()), "--solved-by", str(random_policy), *args[4:]]
+    assert main(["plot-episodes", *swapped]) == 2
+    assert "is failed by generalist_icm_entropy.pt and solved by random.pt" in capsys.readouterr().err

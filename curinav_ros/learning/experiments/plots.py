@@ -171,6 +171,50 @@ def outcome(result, i: int) -> str:
     return "timeout"
 
 
+def _greedy_paths(
+    checkpoint: str | Path,
+    map_name: str,
+    episodes: int,
+    goal_distance: tuple[float, float] | None,
+    max_steps: int | str | None,
+    sensor: str | None,
+) -> tuple[list, object, object]:
+    """(episodes, the evaluation with its paths, the simulator config) of ``checkpoint`` on
+    the first ``episodes`` of ``map_name``'s fixed test set, as `curinav evaluate` runs them
+    with the same options (report.evaluation_config)."""
+    from curinav_ros.learning.eval.episodes import stored_geodesics
+    from curinav_ros.learning.eval.evaluation import evaluate
+    from curinav_ros.learning.eval.report import evaluation_config, evaluation_episodes
+    from curinav_ros.model.checkpoint import build_models, load_checkpoint
+
+    if episodes < 1:
+        raise ValueError(f"--episodes must be >= 1, got {episodes}")
+    data = load_checkpoint(checkpoint)
+    model, _ = build_models(data)
+    model.eval()
+    sim = evaluation_config(data["train_config_obj"].sim, max_steps, sensor)
+    eps = evaluation_episodes(map_name, episodes, goal_distance)
+    result = evaluate(model, map_name, eps, sim, record_paths=True, geodesic=stored_geodesics(map_name, eps))
+    return eps, result, sim
+
+
+def _draw_episode(ax, ep, path: np.ndarray, kind: str) -> None:
+    c = OUTCOME_COLOURS[kind]
+    ax.plot([ep.x, ep.goal_x], [ep.y, ep.goal_y], color=c, lw=0.5, ls=":", alpha=0.6)
+    ax.plot(path[:, 0], path[:, 1], color=c, lw=1.2, alpha=0.9)
+    ax.plot([ep.x], [ep.y], marker="o", ms=4, color=c, mec="black", mew=0.5)
+    ax.plot([ep.goal_x], [ep.goal_y], marker="*", ms=9, color=c, mec="black", mew=0.5)
+    if kind == "collision":
+        ax.plot([path[-1, 0]], [path[-1, 1]], marker="x", ms=6, color="black")
+
+
+def _map_grid(map_name: str):
+    from curinav_ros.core.maps import load_map
+    from curinav_ros.learning.eval.episodes import map_source
+
+    return load_map(map_source(map_name))
+
+
 def plot_episodes(
     checkpoint: str | Path,
     map_name: str,
@@ -185,38 +229,19 @@ def plot_episodes(
     of ``map_name``'s fixed test set, coloured by outcome; returns (path, counts).
     The episodes and the simulator are `curinav evaluate`'s with the same options
     (``goal_distance``, ``max_steps``, ``sensor``; report.evaluation_config)."""
-    from curinav_ros.core.maps import load_map
-    from curinav_ros.learning.eval.episodes import map_source, stored_geodesics
-    from curinav_ros.learning.eval.evaluation import evaluate
-    from curinav_ros.learning.eval.report import evaluation_config, evaluation_episodes, step_cap_text
-    from curinav_ros.model.checkpoint import build_models, load_checkpoint
+    from curinav_ros.learning.eval.report import step_cap_text
 
-    if episodes < 1:
-        raise ValueError(f"--episodes must be >= 1, got {episodes}")
-    data = load_checkpoint(checkpoint)
-    model, _ = build_models(data)
-    model.eval()
-    sim = evaluation_config(data["train_config_obj"].sim, max_steps, sensor)
-    eps = evaluation_episodes(map_name, episodes, goal_distance)
-    result = evaluate(model, map_name, eps, sim, record_paths=True, geodesic=stored_geodesics(map_name, eps))
-
+    eps, result, sim = _greedy_paths(checkpoint, map_name, episodes, goal_distance, max_steps, sensor)
     plt = pyplot()
-    grid = load_map(map_source(map_name))
+    grid = _map_grid(map_name)
     width, height = grid.size_m
-    ox, oy = grid.origin
     fig, ax = plt.subplots(figsize=(8.6, 6.4 * height / width + 0.8))
     draw_map(ax, grid)
     counts = {k: 0 for k in OUTCOME_COLOURS}
     for i, (ep, path) in enumerate(zip(eps, result.paths, strict=True)):
         kind = outcome(result, i)
         counts[kind] += 1
-        c = OUTCOME_COLOURS[kind]
-        ax.plot([ep.x, ep.goal_x], [ep.y, ep.goal_y], color=c, lw=0.5, ls=":", alpha=0.6)
-        ax.plot(path[:, 0], path[:, 1], color=c, lw=1.2, alpha=0.9)
-        ax.plot([ep.x], [ep.y], marker="o", ms=4, color=c, mec="black", mew=0.5)
-        ax.plot([ep.goal_x], [ep.goal_y], marker="*", ms=9, color=c, mec="black", mew=0.5)
-        if kind == "collision":
-            ax.plot([path[-1, 0]], [path[-1, 1]], marker="x", ms=6, color="black")
+        _draw_episode(ax, ep, path, kind)
     handles = [
         plt.Line2D([], [], color=OUTCOME_COLOURS[k], lw=2, label=f"{k}: {counts[k]}") for k in OUTCOME_COLOURS
     ]
@@ -238,3 +263,48 @@ def plot_episodes(
     fig.tight_layout()
     out = _save(fig, output, dpi)
     return out, counts
+
+
+def plot_episode_pairs(
+    checkpoint: str | Path,
+    solver: str | Path,
+    map_name: str,
+    output: str | Path,
+    episodes: int = 100,
+    show: int = 2,
+    dpi: int = 150,
+    goal_distance: tuple[float, float] | None = None,
+    max_steps: int | str | None = None,
+    sensor: str | None = None,
+) -> tuple[Path, list[tuple[int, str, str]]]:
+    """The first ``show`` of ``map_name``'s first ``episodes`` test episodes that
+    ``checkpoint`` fails and ``solver`` solves, each a row of two panels (the same
+    episode, either model's greedy path). Returns (path, [(episode index, outcome of
+    checkpoint, outcome of solver), ...]); ValueError when there is no such episode."""
+    if show < 1:
+        raise ValueError(f"--show must be >= 1, got {show}")
+    eps, failed, _ = _greedy_paths(checkpoint, map_name, episodes, goal_distance, max_steps, sensor)
+    _, solved, sim = _greedy_paths(solver, map_name, episodes, goal_distance, max_steps, sensor)
+    picked = [(i, outcome(failed, i), outcome(solved, i)) for i in range(len(eps))
+              if outcome(failed, i) != "success" and outcome(solved, i) == "success"][:show]  # fmt: skip
+    if not picked:
+        raise ValueError(
+            f"none of the first {len(eps)} episodes on {map_name} is failed by {Path(checkpoint).name} "
+            f"and solved by {Path(solver).name}"
+        )
+    plt = pyplot()
+    grid = _map_grid(map_name)
+    width, height = grid.size_m
+    fig, axes = plt.subplots(len(picked), 2, figsize=(9.0, len(picked) * (4.2 * height / width + 0.6)),
+                             squeeze=False)  # fmt: skip
+    for row, (i, kind_a, kind_b) in enumerate(picked):
+        for col, (model, result, kind) in enumerate(((checkpoint, failed, kind_a), (solver, solved, kind_b))):
+            ax = axes[row][col]
+            draw_map(ax, grid)
+            _draw_episode(ax, eps[i], result.paths[i], kind)
+            frame_map(ax, grid)
+            ax.set_title(f"{Path(model).name}, episode {i} ({result.geodesic[i]:.1f} m): {kind}, "
+                         f"{int(result.steps[i])} steps", fontsize=8)  # fmt: skip
+    fig.tight_layout()
+    out = _save(fig, output, dpi)
+    return out, picked
