@@ -53,6 +53,9 @@ def test_sectors_are_counter_clockwise_from_ahead_and_radius_and_saturation_hold
     assert values[2] == pytest.approx(0.25) and values.sum() == pytest.approx(0.25)
     # facing +y, the same crumb is ahead
     assert memory.observe(np.array([[0.0, 0.0, math.pi / 2]]))[0][0] == pytest.approx(0.25)
+    # facing -x, it is to the right: sector 6 (the bearing, -90 deg, wraps around)
+    right = memory.observe(np.array([[0.0, 0.0, math.pi]]))[0]
+    assert right[6] == pytest.approx(0.25) and right.sum() == pytest.approx(0.25)
 
 
 def test_capacity_keeps_the_newest_crumbs_and_reset_forgets_one_robot() -> None:
