@@ -89,11 +89,9 @@ def make_observation(
     if goal.shape[:-1] != lead:
         goal = np.broadcast_to(goal, lead + goal.shape[-1:])
     sectors = 0 if visits is None else int(np.shape(visits)[-1])
-    if sectors != (encoding or _DEFAULT_ENCODING).visit_sectors:
-        raise ValueError(
-            f"the observation has visit_sectors {(encoding or _DEFAULT_ENCODING).visit_sectors}, "
-            f"got {sectors} visit values"
-        )
+    wanted = (encoding or _DEFAULT_ENCODING).visit_sectors
+    if sectors != wanted:
+        raise ValueError(f"the observation has visit_sectors {wanted}, got {sectors} visit values")
     size = beams + sectors + GOAL_FEATURES
     shape = lead + (size,)
     target = out

@@ -22,7 +22,7 @@ from curinav_ros.core.maps import OccupancyMap, load_map
 from curinav_ros.core.observation import make_observation, observation_size
 from curinav_ros.core.sensor import RandomizedRobots
 from curinav_ros.core.task import Episode, EpisodeSampler, compute_reward
-from curinav_ros.core.visits import VisitMemory
+from curinav_ros.core.visits import visit_memory
 from curinav_ros.core.world import NUM_ACTIONS, World
 
 
@@ -118,8 +118,7 @@ class NavSim:
         # Sensor and body randomization (core/sensor.py); None: the paper's exact robot.
         self.randomized = RandomizedRobots(self.config, b) if self.config.randomization.enabled else None
         # Each robot's trail this episode (core/visits.py); None: the paper's observation.
-        obs_cfg = self.config.observation
-        self.visits = VisitMemory(obs_cfg, b) if obs_cfg.visit_sectors > 0 else None
+        self.visits = visit_memory(self.config.observation, b)
 
     @property
     def map(self) -> OccupancyMap:

@@ -65,6 +65,11 @@ class VisitMemory:
         return out
 
 
+def visit_memory(config: ObservationConfig, robots: int = 1) -> VisitMemory | None:
+    """The visit memory an observation config asks for: None with visit_sectors 0 (off)."""
+    return VisitMemory(config, robots) if config.visit_sectors > 0 else None
+
+
 @njit(
     "void(float64[:, :, ::1], int64[::1], int64[::1], float64[:, ::1], float64, float64, float64, "
     "float32[:, ::1])",

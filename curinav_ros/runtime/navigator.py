@@ -30,7 +30,7 @@ from curinav_ros.core.observation import make_observation
 from curinav_ros.core.robots import LaserMount, RobotProfile, load_profile
 from curinav_ros.core.scan_adapter import AdaptedScan, ScanAdapter, ScanAdapterConfig
 from curinav_ros.core.scan_mount import reproject_scan
-from curinav_ros.core.visits import VisitMemory
+from curinav_ros.core.visits import visit_memory
 from curinav_ros.core.world import FORWARD, TURN_LEFT, TURN_RIGHT
 from curinav_ros.runtime.models import PolicyBackend, load_policy
 
@@ -73,7 +73,7 @@ class Navigator:
         self.goal_tolerance = sim.task.goal_radius if goal_tolerance is None else float(goal_tolerance)
         self.reset_on_new_goal = reset_on_new_goal
         self.last_scan: AdaptedScan | None = None  # the latest step's adapted scan
-        self.visits = VisitMemory(sim.observation) if sim.observation.visit_sectors > 0 else None
+        self.visits = visit_memory(sim.observation)
         self._goal: tuple[float, float] | None = None
 
     @classmethod

@@ -284,7 +284,7 @@ def plot_episode_pairs(
     if show < 1:
         raise ValueError(f"--show must be >= 1, got {show}")
     eps, failed, _ = _greedy_paths(checkpoint, map_name, episodes, goal_distance, max_steps, sensor)
-    _, solved, sim = _greedy_paths(solver, map_name, episodes, goal_distance, max_steps, sensor)
+    _, solved, _ = _greedy_paths(solver, map_name, episodes, goal_distance, max_steps, sensor)
     picked = [(i, outcome(failed, i), outcome(solved, i)) for i in range(len(eps))
               if outcome(failed, i) != "success" and outcome(solved, i) == "success"][:show]  # fmt: skip
     if not picked:
