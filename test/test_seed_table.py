@@ -70,7 +70,7 @@ def test_a_bad_index_names_the_file_and_the_entry(tmp_path: Path) -> None:
     with pytest.raises(ConfigError, match=r"index\.yaml: arms\.a\.1\.maps: no such file .*none\.json"):
         seed_table(index)
     index.write_text("arms:\n  a:\n    1: {curves: x.json}\n")
-    with pytest.raises(ConfigError, match=r"arms\.a\.1: expected a mapping of maps, heldout, halls"):
+    with pytest.raises(ConfigError, match=r"arms\.a\.1: expected a mapping of maps, heldout, halls, lds01"):
         seed_table(index)
     index.write_text("arms: []\n")
     with pytest.raises(ConfigError, match=r"index\.yaml: expected a mapping with 'arms'"):
@@ -79,3 +79,15 @@ def test_a_bad_index_names_the_file_and_the_entry(tmp_path: Path) -> None:
     index.write_text(f"arms:\n  a:\n    1: {{maps: {tmp_path / 'bad.json'}}}\n")
     with pytest.raises(ConfigError, match=r"bad\.json: not an evaluation report"):
         seed_table(index)
+
+
+def test_the_lds01_report_gives_rows_of_its_own_beside_the_nominal_maps(tmp_path: Path) -> None:
+    lines = ["arms:", "  a:"]
+    for seed, (nominal, lds) in enumerate([(90.0, 80.0), (92.0, 84.0)], start=1):
+        m = report(tmp_path / f"m{seed}.json", {"map4": nominal})
+        s = report(tmp_path / f"s{seed}.json", {"map4": lds})
+        lines.append(f"    {seed}: {{maps: {m}, lds01: {s}}}")
+    (tmp_path / "index.yaml").write_text("\n".join(lines) + "\n")
+    out = seed_table(tmp_path / "index.yaml")
+    assert "| map4, 400 steps | 90.0 / 92.0 | 91.0 ± 12.7 |" in out
+    assert "| map4, 400 steps, LDS-01 | 80.0 / 84.0 | 82.0 ± 25.4 |" in out

@@ -12,7 +12,8 @@ run's model:
         1: {...}
 
 ``maps`` holds map1-map4, ``heldout`` the held-out suite (its family and suite rows and its
-distance bands), ``halls`` the two evaluation halls; paths are relative to the repository
+distance bands), ``halls`` the two evaluation halls, ``lds01`` map1-map4 again with
+``--sensor lds01`` (the LDS-01's LaserScan through the scan adapter); paths are relative to the repository
 (the index's folder's parents are searched up to the first that holds them). The table
 says, for each set, whether the two arms' intervals overlap, and which arm has the better
 held-out suite mean. Torch-free: it reads JSON only.
@@ -29,7 +30,7 @@ from typing import Any
 from curinav_ros.core.config import ConfigError, read_yaml
 from curinav_ros.learning.experiments.stats import mean_ci
 
-REPORTS = ("maps", "heldout", "halls")
+REPORTS = ("maps", "heldout", "halls", "lds01")
 SUITE_ROW = "heldout (30 maps)"
 # (report, row label in its JSON, the set's name in the table); bands: the suite's distance bands
 SETS: tuple[tuple[str, str, str], ...] = (
@@ -47,6 +48,10 @@ SETS: tuple[tuple[str, str, str], ...] = (
     ("bands", ">= 15", "held-out, goals >= 15 m"),
     ("halls", "halls/hall_30x15", "hall 30 x 15 m, goals 0-15 m"),
     ("halls", "halls/hall_40x30", "hall 40 x 30 m (SLAM look), goals 0-15 m"),
+    ("lds01", "map1", "map1, 400 steps, LDS-01"),
+    ("lds01", "map2", "map2, 400 steps, LDS-01"),
+    ("lds01", "map3", "map3, 400 steps, LDS-01"),
+    ("lds01", "map4", "map4, 400 steps, LDS-01"),
 )
 HEADLINE = SUITE_ROW  # the set that picks the default model
 
