@@ -16,6 +16,7 @@ arms:
       maps: docs/results/generalist_seeds/icm_entropy_s2/generalist_icm_entropy_s2_eval.json
       heldout: docs/results/generalist_seeds/icm_entropy_s2/heldout/generalist_icm_entropy_s2_eval.json
       halls: docs/results/generalist_seeds/icm_entropy_s2/halls/generalist_icm_entropy_s2_eval.json
+      lds01: docs/results/generalist_seeds/icm_entropy_s2/lds01/generalist_icm_entropy_s2_eval.json
   lstm64:  # config/train/generalist_lstm64_icm_entropy.yaml
     1:  # docs/results/generalist_seeds/lstm64_icm_entropy_s1/ (the run: run/; the model: generalist_lstm64_icm_entropy_s1.pt)
       maps: docs/results/generalist_seeds/lstm64_icm_entropy_s1/generalist_lstm64_icm_entropy_s1_eval.json
