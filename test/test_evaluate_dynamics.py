@@ -128,6 +128,26 @@ def test_cli_takes_auto_caps_and_goal_distances_in_continuous_time(tmp_path: Pat
     assert report["maps"][0]["episodes"] == 2
 
 
+def test_cli_odometry_errors_reach_the_simulated_base_and_the_report(tmp_path: Path, capsys) -> None:
+    from curinav_ros.cli.main import main
+
+    args = ["evaluate", "--model", str(default_model_path()), "--maps", "map1", "--episodes", "2",
+            "--max-steps", "30", "--dynamics", PROFILE, "--odom-scale", "0.02", "-0.05",
+            "--odom-drift", "0.001", "--odom-noise", "0.01", "0.02", "--out", str(tmp_path)]  # fmt: skip
+    assert main(args) == 0
+    report = json.loads((tmp_path / f"{default_model_path().stem}_dynamics_{PROFILE}.json").read_text())
+    assert {k: report[k] for k in report if k.startswith("odom_")} == {
+        "odom_scale_linear": 0.02, "odom_scale_angular": -0.05, "odom_yaw_drift": 0.001,
+        "odom_noise_linear": 0.01, "odom_noise_angular": 0.02,
+    }  # fmt: skip
+    text = (tmp_path / f"{default_model_path().stem}_dynamics_{PROFILE}.md").read_text()
+    assert "odometry errors scale_linear 0.02, scale_angular -0.05, yaw_drift 0.001" in text
+    # the step mode has no base to give them to: a clear error, not a silently ignored flag
+    step = ["evaluate", "--model", str(default_model_path()), "--maps", "map1", "--odom-drift", "0.001"]
+    assert main(step) != 0
+    assert "--odom-drift: an option of --dynamics PROFILE" in capsys.readouterr().err
+
+
 def test_a_scan_of_only_no_returns_is_open_space_as_in_training(forward: tuple) -> None:
     """In the middle of a 12 m hall no wall is within the LDS-01's 3.5 m, and its driver reports
     "no return" as 0.0 (unknown to the adapter): every beam reads the model's max range, as

@@ -96,6 +96,19 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         help="--dynamics: each beam at its own time over the scan period, as a rotating scanner",
     )  # fmt: skip
     p.add_argument(
+        "--odom-scale", type=float, nargs=2, default=None, metavar=("LINEAR", "ANGULAR"),
+        help="--dynamics: odometry scale errors of the distance driven and the angle turned "
+        "(0.02 = odometry reports 2 %% more; default: exact odometry)",
+    )  # fmt: skip
+    p.add_argument(
+        "--odom-drift", type=float, default=None, metavar="RAD_PER_S",
+        help="--dynamics: odometry yaw drift while an episode runs (rad/s, a gyro's bias)",
+    )  # fmt: skip
+    p.add_argument(
+        "--odom-noise", type=float, nargs=2, default=None, metavar=("LINEAR", "ANGULAR"),
+        help="--dynamics: odometry random-walk noise, std per sqrt(m) driven and per sqrt(rad) turned",
+    )  # fmt: skip
+    p.add_argument(
         "--out",
         type=Path,
         default=Path("."),
@@ -139,9 +152,17 @@ def parse_episodes(text: str) -> tuple[int, Path | None]:
     return 1, path
 
 
+# Options of the continuous-time loop alone (argparse dests); the step mode refuses them.
+DYNAMICS_ONLY = ("no_shield", "control_rate_hz", "rate_hz", "latency", "rotating_scan",
+                 "odom_scale", "odom_drift", "odom_noise")  # fmt: skip
+
+
 def run(args: argparse.Namespace) -> int:
     if args.dynamics is not None:
         return run_dynamics(args)
+    loop_only = [f"--{k.replace('_', '-')}" for k in DYNAMICS_ONLY if getattr(args, k) not in (None, False)]
+    if loop_only:
+        raise ValueError(f"{', '.join(loop_only)}: an option of --dynamics PROFILE (continuous time)")
     from curinav_ros.learning.eval.evaluation import EVAL_SETTINGS
     from curinav_ros.learning.eval.report import evaluate_checkpoint, parse_goal_distance, parse_max_steps
 
@@ -163,6 +184,17 @@ def run(args: argparse.Namespace) -> int:
     for path in report.write(args.out, args.model.stem):
         print(f"wrote {path}")
     return 0
+
+
+def dynamics_options(args: argparse.Namespace) -> dict[str, float]:
+    """The DynamicsConfig fields the command line sets (the others keep their defaults)."""
+    given: dict[str, float | None] = {"latency_s": args.latency, "odom_yaw_drift": args.odom_drift}
+    for flag, names in (("odom_scale", ("odom_scale_linear", "odom_scale_angular")),
+                        ("odom_noise", ("odom_noise_linear", "odom_noise_angular"))):  # fmt: skip
+        values = getattr(args, flag)
+        if values is not None:
+            given.update(zip(names, values, strict=True))
+    return {k: float(v) for k, v in given.items() if v is not None}
 
 
 def run_dynamics(args: argparse.Namespace) -> int:
@@ -188,9 +220,7 @@ def run_dynamics(args: argparse.Namespace) -> int:
     given = {k: v for k, v in (("control_rate_hz", args.control_rate_hz), ("rate_hz", args.rate_hz))
              if v is not None}  # fmt: skip
     loop = LoopSettings(**given, safety=not args.no_shield)
-    dynamics = DynamicsConfig(rotating_scan=args.rotating_scan)
-    if args.latency is not None:
-        dynamics = DynamicsConfig(latency_s=args.latency, rotating_scan=args.rotating_scan)
+    dynamics = DynamicsConfig(rotating_scan=args.rotating_scan, **dynamics_options(args))
     dynamics.validate()
     count, episode_file = parse_episodes(args.episodes)
     if episode_file is not None:

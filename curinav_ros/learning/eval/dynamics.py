@@ -243,6 +243,7 @@ class DynamicsReport:
             f"decisions at {self.decision_rate_hz:.3g} Hz, commands ramped at {lp.control_rate_hz:g} Hz, "
             f"{shield}; physics every {d.physics_dt * 1e3:g} ms, command latency {d.latency_s:g} s"
             + (", rotating scan" if d.rotating_scan else "")
+            + (f"; odometry errors {odometry_text(d)}" if odometry_errors(d) else "")
             + (f"; episodes with geodesic start-goal distances in [{self.goal_distance[0]:g}, "
                f"{self.goal_distance[1]:g}] m" if self.goal_distance is not None else "")
             + f"; an episode times out after {self.cap_text()}. Time to goal: mean over successful "
@@ -293,6 +294,7 @@ class DynamicsReport:
             extra["goal_distance_m"] = list(self.goal_distance)
         if self.start_in_wall:
             extra["start_in_wall"] = {m: list(v) for m, v in self.start_in_wall.items()}
+        extra.update(odometry_errors(self.dynamics))  # exact odometry: no key (earlier reports unchanged)
         return {
             "checkpoint": self.checkpoint, "profile": self.profile, "decision_rate_hz": self.decision_rate_hz,
             "control_rate_hz": self.loop.control_rate_hz, "safety": self.loop.safety,
@@ -301,6 +303,19 @@ class DynamicsReport:
             **extra, "maps": [{k: r[k] for k in DYNAMICS_FIELDS} for r in self.rows],
             "wall_s": self.wall_s, "sim_seconds": self.sim_seconds,
         }  # fmt: skip
+
+
+ODOMETRY_FIELDS = ("odom_scale_linear", "odom_scale_angular", "odom_yaw_drift",
+                   "odom_noise_linear", "odom_noise_angular")  # fmt: skip
+
+
+def odometry_errors(d: DynamicsConfig) -> dict[str, float]:
+    """The odometry error settings of ``d`` that are not zero (exact odometry: none)."""
+    return {k: getattr(d, k) for k in ODOMETRY_FIELDS if getattr(d, k)}
+
+
+def odometry_text(d: DynamicsConfig) -> str:
+    return ", ".join(f"{k.removeprefix('odom_')} {v:g}" for k, v in odometry_errors(d).items())
 
 
 def evaluate_checkpoint_dynamics(
