@@ -165,6 +165,24 @@ def test_config_spec_selects_the_family():
         assert np.array_equal(grid.occupied, plan.map.occupied)
 
 
+def test_v2_configs_are_the_chosen_memory_plus_the_stream_and_differ_only_in_the_icm():
+    """v2 = the visit-memory recipe + dense maps, 30 m goals and the pooled 1-deg scanner; its
+    Entropy twin changes icm.enabled and the variant name, nothing else."""
+    train = config_dir() / "train"
+    v2 = TrainConfig.from_yaml(train / "generalist_v2_icm_entropy.yaml")
+    memory = TrainConfig.from_yaml(train / "generalist_lstm64_visits_icm_entropy.yaml")
+    assert v2.network == memory.network and v2.sim.observation == memory.sim.observation
+    assert v2.sim.observation.visit_sectors > 0 and v2.network.lstm_cells == 64
+    scanner = v2.sim.randomization.scanner
+    assert (scanner.num_readings, scanner.fov_deg) == (185, 184.0)  # 1 deg, beyond the model's 180
+    assert v2.run.maps[: len(memory.run.maps)] == memory.run.maps
+    entropy = TrainConfig.from_yaml(train / "generalist_v2_entropy.yaml")
+    a, b = v2.to_dict(), entropy.to_dict()
+    assert (a.pop("variant"), b.pop("variant")) == ("generalist_v2_icm_entropy", "generalist_v2_entropy")
+    assert (a["icm"].pop("enabled"), b["icm"].pop("enabled")) == (True, False)
+    assert a == b
+
+
 def test_map3_map4_cannot_be_drawn():
     """map3/map4 are 5.33 x 3.76 m: a side below DenseConfig.size, so no seed makes them."""
     assert DenseConfig().size[0] > 3.76

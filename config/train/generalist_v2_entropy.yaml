@@ -1,11 +1,15 @@
 # The generalist v2 of generalist_v2_icm_entropy.yaml without the ICM (Entropy
-# only): the same maps (with the dense family), goals to 30 m, curriculum,
-# randomization, learning settings and budget (explained there); against
-# generalist_entropy.yaml only the v2 changes listed there. The pair tests the
-# ICM against Entropy on the v2 stream (issue 25, item 3).
+# only): the same maps (with the dense family), goals to 30 m, scanner, memory
+# (64 LSTM cells, the visit memory), curriculum, randomization, learning settings
+# and budget (explained there); the only change is icm.enabled false. The pair
+# tests the ICM against Entropy for the final design (issue 25, item 3).
+variant: generalist_v2_entropy.
+#   sim.observation.visit_sectors 8 (the trail's other settings at their defaults:
+#     2 m radius, a crumb every 0.25 m, 4 crumbs for a full sector, 512 crumbs).
 variant: generalist_v2_entropy
 network:
   use_lstm: true
+  lstm_cells: 64
   laser_gain: 1.0
   feature_norm: true
 a3c:
@@ -28,14 +32,14 @@ run:
   map: map1
   workers: 2
   robots_per_worker: 64
-  total_env_steps: 400000000
+  total_env_steps: 81585280
   seed: 1
   eval_interval_s: 60.0
   eval_episodes: 400
   eval_average_halflife_updates: 500.0
   checkpoint_interval_s: 120.0
   stop_at_success: 1.01
-  max_wall_s: 7200.0
+  max_wall_s: 0.0
   maps:
     - map1
     - {family: rooms, width: [8, 30], height: [6, 20], seeds: [0, 899999], clutter: [0, 0.15]}
@@ -60,5 +64,10 @@ sim:
     step_cap_per_geodesic: 2.5
   observation:
     goal_encoding: log
+    visit_sectors: 8
   randomization:
     enabled: true
+    scanner:
+      num_readings: 185
+      fov_deg: 184.0
+      range_min: 0.12
