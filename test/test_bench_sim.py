@@ -14,7 +14,8 @@ def test_bench_sim_returns_positive_finite_numbers():
     expected = {
         "laser_scans_per_s", "naive_laser_scans_per_s", "laser_speedup", "env_steps_per_s_b1",
         "robot_steps_per_s_batch", "laser_scans_per_cpu_s", "env_steps_per_cpu_s_b1",
-        "robot_steps_per_s_batch_visits", "visit_memory_cost",
+        "robot_steps_per_s_batch_visits", "visit_memory_cost", "robot_steps_per_s_batch_randomized_cast",
+        "robot_steps_per_s_batch_randomized_pooled", "pooled_scanner_cost",
     }
     assert expected <= set(r)
     for key, value in r.items():
@@ -37,5 +38,6 @@ def test_bench_cli(capsys):
     out = capsys.readouterr().out
     assert "env steps/s, B=1" in out and "robot-steps/s, B=2" in out and "speed-up" in out
     assert "robot-steps/s, B=2, visit memory" in out
+    assert "robot-steps/s, B=2, randomized, 185 readings pooled (v2)" in out and "pooled / cast" in out
     assert "switch B=2 robots to a prepared 40 x 30 m map" in out and "geodesic goal range" in out
     assert main(["bench", "sim", "--seconds", "0"]) == 2

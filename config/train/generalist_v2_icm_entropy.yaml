@@ -26,7 +26,8 @@
 #     min-pooled to the 72 beams by the scan adapter as policy_node does. Before,
 #     training cast the 72 beams directly, and the pooled geometry alone cost
 #     the 64-cell models 2-3 points on map4 (tools/lds01_ablation.py).
-#     Casting 185 rays costs 1.4x the simulator's CPU time per step.
+#     Casting and pooling 185 rays costs about 1.5x the randomized simulator's
+#     CPU time per step (curinav bench sim prints it).
 #   The budget in the file: 81,585,280 env steps (the seeds' budget of the
 #     memory ablation and the ICM/Entropy runs), no wall-clock limit.
 variant: generalist_v2_icm_entropy.

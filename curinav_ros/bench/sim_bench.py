@@ -19,9 +19,10 @@ import numpy as np
 import pymunk
 
 from curinav_ros.core import NavSim, SimConfig, TaskConfig, World, prepare_map
-from curinav_ros.core.config import ObservationConfig
+from curinav_ros.core.config import ObservationConfig, RandomizationConfig, read_yaml
 from curinav_ros.core.floorplan import FAMILIES, generate_floorplan
 from curinav_ros.core.task import EpisodeSampler
+from curinav_ros.resources import config_dir
 
 # The map-switch measurement: a generated map of this size, built into a simulator.
 FLOORPLAN_SIZE = (40.0, 30.0)  # m
@@ -29,6 +30,16 @@ FLOORPLAN_RESOLUTION = 0.05  # m per cell, a typical SLAM map
 # the families built at that size (the dense family is made for small buildings at 0.01-0.02 m)
 BENCH_FAMILIES = tuple(f for f in FAMILIES if f != "dense")
 BENCH_VISIT_SECTORS = 8  # the visit memory of config/train/generalist_lstm64_visits_icm_entropy.yaml
+# the randomized scanner whose pooled readings the v2 generalist trains on
+POOLED_SCANNER_CONFIG = "generalist_v2_icm_entropy"
+
+
+def pooled_randomization() -> RandomizationConfig:
+    """The sensor randomization of the v2 training config (a scanner with more readings than
+    the model's beams, min-pooled to them by the scan adapter)."""
+    name = POOLED_SCANNER_CONFIG
+    doc = read_yaml(config_dir() / "train" / f"{name}.yaml")
+    return SimConfig.from_dict(doc.get("sim"), f"config/train/{name}.yaml").randomization
 
 
 def _rate(fn: Callable[[], int], seconds: float) -> tuple[float, float]:
@@ -195,6 +206,14 @@ def bench_sim(
     visits = replace(SimConfig(), observation=replace(ObservationConfig(), visit_sectors=BENCH_VISIT_SECTORS))
     simv = NavSim(map_name, num_robots=batch, config=visits)
     steps_v, steps_v_cpu = _rate(_stepper(simv, seed, 20), seconds)
+    # randomized sensors: the model's beams cast directly, against the v2 scanner's pooled readings
+    pooled = pooled_randomization()
+    cast = replace(pooled, scanner=replace(pooled.scanner, num_readings=0, fov_deg=0.0))
+    rates = {}
+    for name, randomization in (("cast", cast), ("pooled", pooled)):
+        sim = NavSim(map_name, num_robots=batch, config=replace(SimConfig(), randomization=randomization))
+        rates[name] = _rate(_stepper(sim, seed, 20), seconds)
+    (steps_c, steps_c_cpu), (steps_p, steps_p_cpu) = rates["cast"], rates["pooled"]
     extra = {**bench_floorplan(seed), **bench_map_switch(batch, seed)} if floorplan else {}
     return {
         **extra,
@@ -206,6 +225,9 @@ def bench_sim(
         "robot_steps_per_s_batch": steps_b,
         "robot_steps_per_s_batch_visits": steps_v,
         "visit_memory_cost": steps_b / steps_v,  # time per step with the memory over without
+        "robot_steps_per_s_batch_randomized_cast": steps_c,
+        "robot_steps_per_s_batch_randomized_pooled": steps_p,
+        "pooled_scanner_cost": steps_c / steps_p,
         # per CPU second of this process
         "laser_scans_per_cpu_s": laser_cpu,
         "naive_laser_scans_per_cpu_s": naive_cpu,
@@ -214,6 +236,10 @@ def bench_sim(
         "robot_steps_per_cpu_s_batch": steps_b_cpu,
         "robot_steps_per_cpu_s_batch_visits": steps_v_cpu,
         "visit_memory_cost_cpu": steps_b_cpu / steps_v_cpu,
+        "robot_steps_per_cpu_s_batch_randomized_cast": steps_c_cpu,
+        "robot_steps_per_cpu_s_batch_randomized_pooled": steps_p_cpu,
+        "pooled_scanner_cost_cpu": steps_c_cpu / steps_p_cpu,
+        "pooled_scanner_readings": float(pooled.scanner.num_readings),
         "laser_max_abs_diff_m": diff,
         "batch": float(batch),
         "wall_segments": float(world.segments.shape[0]),

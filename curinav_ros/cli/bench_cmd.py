@@ -43,6 +43,11 @@ def _run_sim(args: argparse.Namespace) -> int:
         (f"robot-steps/s, B={batch}, visit memory", "robot_steps_per_s_batch_visits",
          "robot_steps_per_cpu_s_batch_visits"),
         ("time per step, visit memory / none", "visit_memory_cost", "visit_memory_cost_cpu"),
+        (f"robot-steps/s, B={batch}, randomized, 72 beams cast", "robot_steps_per_s_batch_randomized_cast",
+         "robot_steps_per_cpu_s_batch_randomized_cast"),
+        (f"robot-steps/s, B={batch}, randomized, {int(r['pooled_scanner_readings'])} readings pooled (v2)",
+         "robot_steps_per_s_batch_randomized_pooled", "robot_steps_per_cpu_s_batch_randomized_pooled"),
+        ("time per step, pooled / cast", "pooled_scanner_cost", "pooled_scanner_cost_cpu"),
     ]
     print(
         f"curinav bench sim: map {args.map} ({int(r['wall_segments'])} wall segments), "
@@ -51,7 +56,7 @@ def _run_sim(args: argparse.Namespace) -> int:
     width = max(len(name) for name, _, _ in rows)
     print(f"  {'':<{width}}  {'per wall s':>12}  {'per CPU s':>12}")
     for name, wall, cpu in rows:
-        fmt = "{:,.1f}x" if "speed-up" in name else "{:,.2f}x" if "/ none" in name else "{:,.0f}"
+        fmt = "{:,.1f}x" if "speed-up" in name else "{:,.2f}x" if wall.endswith("_cost") else "{:,.0f}"
         print(f"  {name:<{width}}  {fmt.format(r[wall]):>12}  {fmt.format(r[cpu]):>12}")
     if "floorplan_rooms_total_s" in r:
         from curinav_ros.bench.sim_bench import BENCH_FAMILIES as FAMILIES
