@@ -21,11 +21,11 @@
 #     are drawn over all its distances. The step cap follows the geodesic
 #     (step_cap_per_geodesic 2.5: 1250 forward steps at 30 m).
 #   sim.randomization.scanner: 185 readings at 1 deg over 184 deg, range_min
-#     0.12 m: the readings a 1-deg 360-deg scanner (the TurtleBot3's LDS-01, the
-#     RPLidar A1 class) has within the model's 180 deg and half a beam beyond,
-#     min-pooled to the 72 beams by the scan adapter as policy_node does. Before,
-#     training cast the 72 beams directly, and the pooled geometry alone cost
-#     the 64-cell models 2-3 points on map4 (tools/lds01_ablation.py).
+#     0.12 m: the readings a 1-deg 360-deg scanner (the TurtleBot3's LDS-01) has
+#     within the model's 180 deg and half a beam beyond, min-pooled to the 72
+#     beams by the scan adapter as policy_node does. Before, training cast the 72
+#     beams directly, and the pooled geometry alone cost the 64-cell models
+#     2.6-3.3 points on map4 (tools/lds01_ablation.py).
 #     Casting and pooling 185 rays costs about 1.5x the randomized simulator's
 #     CPU time per step (curinav bench sim prints it).
 #   The budget in the file: 81,585,280 env steps (the seeds' budget of the
