@@ -34,3 +34,8 @@ arms:
       heldout: docs/results/generalist_seeds/lstm64_visits_icm_entropy_s1/heldout/generalist_lstm64_visits_icm_entropy_s1_eval.json
       halls: docs/results/generalist_seeds/lstm64_visits_icm_entropy_s1/halls/generalist_lstm64_visits_icm_entropy_s1_eval.json
       lds01: docs/results/generalist_seeds/lstm64_visits_icm_entropy_s1/lds01/generalist_lstm64_visits_icm_entropy_s1_eval.json
+    2:  # docs/results/generalist_seeds/lstm64_visits_icm_entropy_s2/
+      maps: docs/results/generalist_seeds/lstm64_visits_icm_entropy_s2/generalist_lstm64_visits_icm_entropy_s2_eval.json
+      heldout: docs/results/generalist_seeds/lstm64_visits_icm_entropy_s2/heldout/generalist_lstm64_visits_icm_entropy_s2_eval.json
+      halls: docs/results/generalist_seeds/lstm64_visits_icm_entropy_s2/halls/generalist_lstm64_visits_icm_entropy_s2_eval.json
+      lds01: docs/results/generalist_seeds/lstm64_visits_icm_entropy_s2/lds01/generalist_lstm64_visits_icm_entropy_s2_eval.json
