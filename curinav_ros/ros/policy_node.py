@@ -451,7 +451,7 @@ class PolicyNode(Node):
         self.goal_source = None if frame == odom else (given, frame)
         self.goal_tf_time = self._now()
         self.goal_reached = False
-        self.navigator.reset()  # the LSTM state and the held beams
+        self.navigator.reset()  # the LSTM state, the held beams and the visit trail
         via = "" if frame == odom else f" (({given[0]:.2f}, {given[1]:.2f}) in {frame}, by TF)"
         self.get_logger().info(f"new goal ({x:.2f}, {y:.2f}) in {odom}{via}{source and ' from ' + source}")
         if self.p["trigger"] == "scan" and self._scan_pending():
