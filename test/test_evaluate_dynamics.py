@@ -133,7 +133,8 @@ def test_cli_odometry_errors_reach_the_simulated_base_and_the_report(tmp_path: P
 
     args = ["evaluate", "--model", str(default_model_path()), "--maps", "map1", "--episodes", "2",
             "--max-steps", "30", "--dynamics", PROFILE, "--odom-scale", "0.02", "-0.05",
-            "--odom-drift", "0.001", "--odom-noise", "0.01", "0.02", "--out", str(tmp_path)]  # fmt: skip
+            "--odom-drift", "0.001", "--odom-noise", "0.01", "0.02", "--goal-in-map",
+            "--out", str(tmp_path)]  # fmt: skip
     assert main(args) == 0
     report = json.loads((tmp_path / f"{default_model_path().stem}_dynamics_{PROFILE}.json").read_text())
     assert {k: report[k] for k in report if k.startswith("odom_")} == {
@@ -142,10 +143,35 @@ def test_cli_odometry_errors_reach_the_simulated_base_and_the_report(tmp_path: P
     }  # fmt: skip
     text = (tmp_path / f"{default_model_path().stem}_dynamics_{PROFILE}.md").read_text()
     assert "odometry errors scale_linear 0.02, scale_angular -0.05, yaw_drift 0.001" in text
+    assert report["goal_in_map"] is True and "goal in a map frame kept exact" in text
     # the step mode has no base to give them to: a clear error, not a silently ignored flag
     step = ["evaluate", "--model", str(default_model_path()), "--maps", "map1", "--odom-drift", "0.001"]
     assert main(step) != 0
     assert "--odom-drift: an option of --dynamics PROFILE" in capsys.readouterr().err
+
+
+def test_a_goal_in_odom_moves_with_odometry_error_and_a_goal_in_map_does_not(forward: tuple) -> None:
+    """Driving straight at a goal 2 m ahead with odometry that reports 50 % more distance: given
+    in odom, the goal is "reached" on odometry 1.33 m along and the robot stops short (a
+    timeout); given in a map frame kept exact, it is re-expressed in odom at each decision and
+    the robot arrives."""
+    from curinav_ros.learning.eval.dynamics import goal_in_odom
+
+    model, sim = forward
+    hall = OccupancyMap("hall", box(12.0, 12.0, 0.1, 0.05), 0.05, (0.0, 0.0), "hall.yaml")
+    episodes = [Episode(3.0, 6.0, 0.0, 5.0, 6.0)]
+    short = replace(sim, task=replace(sim.task, max_steps_eval=120))
+    profile = load_profile(PROFILE)
+    dynamics = DynamicsConfig(odom_scale_linear=0.5)
+    results = {frame: evaluate_dynamics(model, short, hall, episodes, profile, dynamics,  # type: ignore[arg-type]
+                                        loop=LoopSettings(goal_in_map=frame == "map"))
+               for frame in ("odom", "map")}  # fmt: skip
+    assert results["odom"].timeout.all() and 1.2 < results["odom"].path_length[0] < 1.5
+    assert results["map"].success.all()
+    # the transform itself: the same offset from the odometry pose as from the true pose
+    true, odom = np.array([1.0, 0.0, 0.5 * math.pi]), np.array([2.0, 1.0, math.pi])
+    got = goal_in_odom(true, odom, np.array([1.0, 1.0]))
+    np.testing.assert_allclose(got, [1.0, 1.0], atol=1e-12)  # 1 m ahead of the robot in both frames
 
 
 def test_a_scan_of_only_no_returns_is_open_space_as_in_training(forward: tuple) -> None:

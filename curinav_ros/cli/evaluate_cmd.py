@@ -105,6 +105,11 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         help="--dynamics: odometry yaw drift while an episode runs (rad/s, a gyro's bias)",
     )  # fmt: skip
     p.add_argument(
+        "--goal-in-map", action="store_true",
+        help="--dynamics: the goal is given in a map frame that localization keeps exact (policy_node "
+        "re-expresses it in odom through TF); default: in odom, where odometry error moves it",
+    )  # fmt: skip
+    p.add_argument(
         "--odom-noise", type=float, nargs=2, default=None, metavar=("LINEAR", "ANGULAR"),
         help="--dynamics: odometry random-walk noise, std per sqrt(m) driven and per sqrt(rad) turned",
     )  # fmt: skip
@@ -154,7 +159,7 @@ def parse_episodes(text: str) -> tuple[int, Path | None]:
 
 # Options of the continuous-time loop alone (argparse dests); the step mode refuses them.
 DYNAMICS_ONLY = ("no_shield", "control_rate_hz", "rate_hz", "latency", "rotating_scan",
-                 "odom_scale", "odom_drift", "odom_noise")  # fmt: skip
+                 "odom_scale", "odom_drift", "odom_noise", "goal_in_map")  # fmt: skip
 
 
 def run(args: argparse.Namespace) -> int:
@@ -219,7 +224,7 @@ def run_dynamics(args: argparse.Namespace) -> int:
         torch.set_num_threads(1)  # a batch of tiny forward passes: more threads only contend
     given = {k: v for k, v in (("control_rate_hz", args.control_rate_hz), ("rate_hz", args.rate_hz))
              if v is not None}  # fmt: skip
-    loop = LoopSettings(**given, safety=not args.no_shield)
+    loop = LoopSettings(**given, safety=not args.no_shield, goal_in_map=args.goal_in_map)
     dynamics = DynamicsConfig(rotating_scan=args.rotating_scan, **dynamics_options(args))
     dynamics.validate()
     count, episode_file = parse_episodes(args.episodes)

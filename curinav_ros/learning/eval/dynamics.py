@@ -52,6 +52,10 @@ class LoopSettings:
     rate_hz: float = 0.0  # policy_node rate_hz: 0 = the profile's derived rate
     safety: bool = True  # policy_node safety
     goal_tolerance: float = 0.0  # policy_node goal_tolerance; 0 = the model's task.goal_radius
+    # False: the goal is given in odom, so odometry error moves it with the robot's belief.
+    # True: it is given in a map frame that localization keeps exact, and re-expressed in odom
+    # at each decision, as policy_node does for a goal in another frame through TF.
+    goal_in_map: bool = False
 
 
 @dataclass
@@ -172,6 +176,8 @@ def evaluate_dynamics(
             rows, obs = [], []
             for i in np.flatnonzero(~sim.done).tolist():
                 pose, goal = sim.odom[i], sim.goal[i]
+                if loop.goal_in_map:
+                    goal = goal_in_odom(sim.pose[i], pose, goal)
                 if stopped[i] or navigators[i].reached(pose, goal):
                     stopped[i] = True
                     controllers[i].decide(0.0, 0.0)
@@ -244,6 +250,8 @@ class DynamicsReport:
             f"{shield}; physics every {d.physics_dt * 1e3:g} ms, command latency {d.latency_s:g} s"
             + (", rotating scan" if d.rotating_scan else "")
             + (f"; odometry errors {odometry_text(d)}" if odometry_errors(d) else "")
+            + ("; goal in a map frame kept exact (re-expressed in odom at each decision)"
+               if lp.goal_in_map else "")
             + (f"; episodes with geodesic start-goal distances in [{self.goal_distance[0]:g}, "
                f"{self.goal_distance[1]:g}] m" if self.goal_distance is not None else "")
             + f"; an episode times out after {self.cap_text()}. Time to goal: mean over successful "
@@ -295,6 +303,8 @@ class DynamicsReport:
         if self.start_in_wall:
             extra["start_in_wall"] = {m: list(v) for m, v in self.start_in_wall.items()}
         extra.update(odometry_errors(self.dynamics))  # exact odometry: no key (earlier reports unchanged)
+        if self.loop.goal_in_map:
+            extra["goal_in_map"] = True
         return {
             "checkpoint": self.checkpoint, "profile": self.profile, "decision_rate_hz": self.decision_rate_hz,
             "control_rate_hz": self.loop.control_rate_hz, "safety": self.loop.safety,
@@ -303,6 +313,15 @@ class DynamicsReport:
             **extra, "maps": [{k: r[k] for k in DYNAMICS_FIELDS} for r in self.rows],
             "wall_s": self.wall_s, "sim_seconds": self.sim_seconds,
         }  # fmt: skip
+
+
+def goal_in_odom(true_pose: np.ndarray, odom_pose: np.ndarray, goal: np.ndarray) -> np.ndarray:
+    """A goal known in the true (map) frame, in the odometry frame: the same offset from the
+    robot's odometry pose as it has from its true pose (what map -> odom TF gives)."""
+    dx, dy = goal[0] - true_pose[0], goal[1] - true_pose[1]
+    turn = odom_pose[2] - true_pose[2]
+    c, s = math.cos(turn), math.sin(turn)
+    return np.array([odom_pose[0] + c * dx - s * dy, odom_pose[1] + s * dx + c * dy])
 
 
 ODOMETRY_FIELDS = ("odom_scale_linear", "odom_scale_angular", "odom_yaw_drift",
