@@ -87,16 +87,17 @@ def _by_action(lis: Any, client: Any, action: Any, pose: Any, args: argparse.Nam
 
     goal = action.Goal()
     goal.pose = pose
-    send = client.send_goal_async(goal, feedback_callback=lambda f: _line(_feedback_text(f.feedback)))
-    if not lis.spin_until(send.done, 10.0) or not send.result().accepted:
-        print("curinav navigate: the goal was not accepted", file=sys.stderr)
-        return 1
-    handle = send.result()
-    result = handle.get_result_async()
-    deadline = time.monotonic() + args.timeout if args.timeout > 0 else math.inf
     # A stop signal is noted and polled, not raised: raised inside rclpy's C++ (a message
     # converted on take) it came out as pybind11's "Unable to convert function return value".
+    # Noted from before the goal is sent, so a Ctrl-C at any moment cancels the goal it sent.
     with StopRequest().installed() as stop:
+        send = client.send_goal_async(goal, feedback_callback=lambda f: _line(_feedback_text(f.feedback)))
+        if not lis.spin_until(send.done, 10.0) or not send.result().accepted:
+            print("curinav navigate: the goal was not accepted", file=sys.stderr)
+            return 1 if stop.signum is None else exit_status(stop.signum)
+        handle = send.result()
+        result = handle.get_result_async()
+        deadline = time.monotonic() + args.timeout if args.timeout > 0 else math.inf
         while not result.done():
             lis.spin_until(lambda: result.done() or stop.signum is not None, 0.2)
             if stop.signum is not None:
