@@ -17,10 +17,10 @@ from __future__ import annotations
 import argparse
 from dataclasses import replace
 
-from curinav_ros.core.config import SENSOR_PRESETS, RandomizationConfig, ScannerConfig
+from curinav_ros.core.config import SENSOR_PRESETS, LaserConfig, RandomizationConfig, ScannerConfig
 from curinav_ros.learning.eval import report
 
-NOMINAL_RANGE = (7.0, 7.0)  # m: LaserConfig.max_range, the model's own beams
+NOMINAL_RANGE = (LaserConfig().max_range,) * 2  # m: the model's own beams
 NO_NOISE = {"range_noise": (0.0, 0.0), "range_noise_rel": (0.0, 0.0), "drop_rate": (0.0, 0.0)}
 
 

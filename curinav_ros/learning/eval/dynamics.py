@@ -32,6 +32,7 @@ import numpy as np
 from curinav_ros.core.config import SimConfig
 from curinav_ros.core.continuous import ContinuousSim, DynamicsConfig
 from curinav_ros.core.control import MotionController
+from curinav_ros.core.frames import Pose2D, goal_in_frame
 from curinav_ros.core.maps import OccupancyMap
 from curinav_ros.core.robots import RobotProfile
 from curinav_ros.core.scan_adapter import ScanError
@@ -316,12 +317,11 @@ class DynamicsReport:
 
 
 def goal_in_odom(true_pose: np.ndarray, odom_pose: np.ndarray, goal: np.ndarray) -> np.ndarray:
-    """A goal known in the true (map) frame, in the odometry frame: the same offset from the
-    robot's odometry pose as it has from its true pose (what map -> odom TF gives)."""
-    dx, dy = goal[0] - true_pose[0], goal[1] - true_pose[1]
-    turn = odom_pose[2] - true_pose[2]
-    c, s = math.cos(turn), math.sin(turn)
-    return np.array([odom_pose[0] + c * dx - s * dy, odom_pose[1] + s * dx + c * dy])
+    """A goal known in the true (map) frame, in the odometry frame: moved by T(odom <- map) =
+    odom pose ∘ true pose⁻¹, the transform an exact localization gives TF, through
+    ``core/frames.goal_in_frame`` as policy_node moves a goal from another frame."""
+    odom_from_map = Pose2D(*map(float, odom_pose)).compose(Pose2D(*map(float, true_pose)).inverse())
+    return np.array(goal_in_frame((goal[0], goal[1]), "map", "odom", odom_from_map))
 
 
 ODOMETRY_FIELDS = ("odom_scale_linear", "odom_scale_angular", "odom_yaw_drift",
