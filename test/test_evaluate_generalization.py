@@ -208,6 +208,19 @@ def test_sensor_lds01_runs_the_scanner_through_the_adapter(checkpoint, tmp_path)
     assert "simulated scanner `lds01`" in a.markdown()
 
 
+def test_a_scanner_of_the_callers_own_is_evaluated_under_its_label(checkpoint):
+    """What tools/lds01_ablation.py does: a RandomizationConfig that is no preset, named in the report,
+    and the presets left as they were."""
+    own = replace(SENSOR_PRESETS["lds01"], drop_rate=(0.0, 0.0))
+    assert evaluation_config(SimConfig(), sensor="mine", sensor_config=own).randomization == own
+    presets = dict(SENSOR_PRESETS)
+    rep = evaluate_checkpoint(checkpoint, ["map1"], episodes=3, sensor="mine", sensor_config=own)
+    assert rep.sensor == "mine" and "simulated scanner `mine`" in rep.markdown()
+    assert SENSOR_PRESETS == presets
+    with pytest.raises(ValueError, match="label"):
+        evaluate_checkpoint(checkpoint, ["map1"], episodes=3, sensor_config=own)
+
+
 def test_unknown_sensor_is_named(checkpoint, capsys):
     # refused by the argument parser (exit status 2), before a model or map is read
     with pytest.raises(SystemExit) as exit_:

@@ -45,11 +45,10 @@ def main() -> None:
     print("| variant | " + " | ".join(args.maps) + " |")
     print("|---|" + "---:|" * len(args.maps))
     for name, randomization in variants().items():
-        sensor = None
-        if randomization is not None:
-            sensor = f"ablation:{name}"
-            report.SENSOR_PRESETS[sensor] = randomization  # evaluation_config looks presets up here
-        rep = report.evaluate_checkpoint(args.model, args.maps, max_steps=400, sensor=sensor)
+        sensor = None if randomization is None else f"ablation:{name}"
+        rep = report.evaluate_checkpoint(
+            args.model, args.maps, max_steps=400, sensor=sensor, sensor_config=randomization
+        )
         cells = " | ".join(f"{r['success_pct']:.1f}" for r in rep.rows)
         print(f"| {name} | {cells} |", flush=True)
 

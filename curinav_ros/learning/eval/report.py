@@ -209,20 +209,26 @@ def parse_max_steps(text: str) -> int | str:
 
 
 def evaluation_config(
-    sim: SimConfig, max_steps: int | str | None = None, sensor: str | None = None
+    sim: SimConfig,
+    max_steps: int | str | None = None,
+    sensor: str | None = None,
+    sensor_config: RandomizationConfig | None = None,
 ) -> SimConfig:
     """The simulator config of an evaluation: the checkpoint's, with training's sensor and
     body randomization off (nominal robot), then the options: ``max_steps`` N (a fixed
     N-step cap) or "auto" (the distance-scaled cap: the checkpoint's
     task.step_cap_per_geodesic, else ``EVAL_SETTINGS.auto_step_cap_per_geodesic``), and a
-    ``sensor`` preset (``SENSOR_PRESETS``)."""
+    ``sensor`` preset (``SENSOR_PRESETS``), or a scanner of the caller's own
+    (``sensor_config``; ``sensor`` is then only its label)."""
     sim = replace(sim, randomization=RandomizationConfig())
     if max_steps == "auto":
         k = sim.task.step_cap_per_geodesic or EVAL_SETTINGS.auto_step_cap_per_geodesic
         sim = replace(sim, task=replace(sim.task, step_cap_per_geodesic=k))
     elif max_steps is not None:
         sim = replace(sim, task=replace(sim.task, max_steps_eval=int(max_steps), step_cap_per_geodesic=0.0))
-    if sensor:
+    if sensor_config is not None:
+        sim = replace(sim, randomization=sensor_config)
+    elif sensor:
         if sensor not in SENSOR_PRESETS:
             raise ValueError(f"--sensor: unknown preset {sensor!r}; known: {', '.join(SENSOR_PRESETS)}")
         sim = replace(sim, randomization=SENSOR_PRESETS[sensor])
@@ -290,12 +296,14 @@ def evaluate_checkpoint(
     sensor: str | None = None,
     progress: Callable[[str, int, int, int, int], None] | None = None,
     episode_file: str | Path | None = None,
+    sensor_config: RandomizationConfig | None = None,
 ) -> EvalReport:
     """Greedy evaluation of ``checkpoint`` on the fixed test set of each map (``heldout``
     stands for every held-out suite map; the report then adds a summary row per suite
     family and one for the whole suite). Options (SPEC_NOTES.md): ``goal_distance`` (lo, hi)
     m draws each map's set in that geodesic range (every map is checked before any is
-    evaluated), ``max_steps`` N or "auto", ``sensor`` a preset name. On maps with a side
+    evaluated), ``max_steps`` N or "auto", ``sensor`` a preset name (or, with
+    ``sensor_config``, the report's label for that scanner). On maps with a side
     over ``EVAL_SETTINGS.band_min_side`` m the report gives success by distance band.
     ``progress(map, k, maps, done, episodes)`` is called as episodes end. ``episode_file``:
     run exactly the episodes of that JSON file (``read_episode_file``) on its map (or on
@@ -305,7 +313,9 @@ def evaluate_checkpoint(
     if episodes < 1:
         raise ValueError(f"--episodes must be >= 1, got {episodes}")
     model, facts = load_model(checkpoint)  # a ValueError naming the file and the reason
-    sim = evaluation_config(model.sim_config, max_steps, sensor)
+    if sensor_config is not None and not sensor:
+        raise ValueError("sensor_config needs a sensor label for the report")
+    sim = evaluation_config(model.sim_config, max_steps, sensor, sensor_config)
     report = EvalReport(
         checkpoint=str(checkpoint),
         variant=facts["variant"],
