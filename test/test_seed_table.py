@@ -42,6 +42,14 @@ def test_the_committed_index_gives_the_committed_reports_numbers(capsys) -> None
     assert "curinav seeds-table docs/results/generalist_seeds/runs.yaml" in out
 
 
+@pytest.mark.parametrize(
+    "index, table", [("runs", "table"), ("memory_runs", "memory_table"), ("v2_runs", "v2_table")]
+)
+def test_each_committed_table_is_what_its_index_gives(index: str, table: str) -> None:
+    folder = INDEX.parent
+    assert seed_table(folder / f"{index}.yaml") == (folder / f"{table}.md").read_text()
+
+
 def test_means_intervals_and_overlap_over_three_seeds(tmp_path: Path) -> None:
     arms = {"a": [(95.0, 70.0), (96.0, 71.0), (97.0, 72.0)], "b": [(80.0, 60.0), (81.0, 61.0), (82.0, 75.0)]}
     lines = ["title: t", "arms:"]
