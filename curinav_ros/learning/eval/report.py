@@ -312,9 +312,9 @@ def evaluate_checkpoint(
         raise ValueError("--episodes FILE and --goal-distance exclude one another")
     if episodes < 1:
         raise ValueError(f"--episodes must be >= 1, got {episodes}")
-    model, facts = load_model(checkpoint)  # a ValueError naming the file and the reason
     if sensor_config is not None and not sensor:
         raise ValueError("sensor_config needs a sensor label for the report")
+    model, facts = load_model(checkpoint)  # a ValueError naming the file and the reason
     sim = evaluation_config(model.sim_config, max_steps, sensor, sensor_config)
     report = EvalReport(
         checkpoint=str(checkpoint),
