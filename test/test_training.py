@@ -234,6 +234,19 @@ def test_a_config_with_a_budget_below_one_step_is_refused(tmp_path):
         Trainer(TrainConfig(), tmp_path / "run", total_env_steps=-5)
 
 
+
+def test_a_key_given_twice_is_refused_with_its_file_and_line(tmp_path):
+    """Plain YAML keeps the last of two equal keys; a stray line would change a run unseen."""
+    path = tmp_path / "twice.yaml"
+    path.write_text("variant: a\na3c:\n  lr: 1.0e-3\n  gamma: 0.99\n  lr: 5.0e-4\n")
+    twice = r"twice.yaml: not valid YAML: key 'lr' is given twice(.|\n)*line 5"
+    with pytest.raises(ConfigError, match=twice):
+        TrainConfig.from_yaml(path)
+    path.write_text("variant: a\na3c:\n  lr: 1.0e-3\nicm:\n  lr: 1.0e-3\n")  # one per mapping
+    assert TrainConfig.from_yaml(path).variant == "a"
+    for shipped in sorted((config_dir() / "train").glob("*.yaml")):
+        TrainConfig.from_yaml(shipped)  # none of the bundled configs repeats a key
+
 PAPER_VARIANTS = {  # name: (entropy beta, ICM on, LSTM on), SPEC.md "Variants"
     "a3c_minus": (0.0, False, True),
     "entropy": (0.01, False, True),

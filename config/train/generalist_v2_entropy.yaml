@@ -3,9 +3,6 @@
 # (64 LSTM cells, the visit memory), curriculum, randomization, learning settings
 # and budget (explained there); the only change is icm.enabled false. The pair
 # tests the ICM against Entropy for the final design (issue 25, item 3).
-variant: generalist_v2_entropy.
-#   sim.observation.visit_sectors 8 (the trail's other settings at their defaults:
-#     2 m radius, a crumb every 0.25 m, 4 crumbs for a full sector, 512 crumbs).
 variant: generalist_v2_entropy
 network:
   use_lstm: true

@@ -30,9 +30,6 @@
 #     CPU time per step (curinav bench sim prints it).
 #   The budget in the file: 81,585,280 env steps (the seeds' budget of the
 #     memory ablation and the ICM/Entropy runs), no wall-clock limit.
-variant: generalist_v2_icm_entropy.
-#   sim.observation.visit_sectors 8 (the trail's other settings at their defaults:
-#     2 m radius, a crumb every 0.25 m, 4 crumbs for a full sector, 512 crumbs).
 variant: generalist_v2_icm_entropy
 network:
   use_lstm: true
