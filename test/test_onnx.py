@@ -17,6 +17,7 @@ from conftest import ros_domain
 
 from curinav_ros.cli.main import main
 from curinav_ros.core.config import SimConfig
+from curinav_ros.core.observation import observation_size
 from curinav_ros.core.sim import NavSim
 from curinav_ros.learning.eval.report import evaluate_checkpoint
 from curinav_ros.runtime import Navigator, default_model_path, load_policy
@@ -93,8 +94,9 @@ def test_act_matches_torch_with_the_state_carried(exported: Path) -> None:
 def test_the_contract_is_in_the_metadata(exported: Path) -> None:
     meta = {p.key: p.value for p in onnx.load(str(exported)).metadata_props}
     assert (meta["num_beams"], meta["max_range"], meta["goal_encoding"]) == ("72", "7.0", "log")
-    assert (meta["forward_step"], meta["turn_step_deg"], meta["obs_size"]) == ("0.06", "8.0", "75")
     sim = SimConfig.from_dict(json.loads(meta["sim_config"]))
+    obs_size = str(observation_size(72, sim.observation.visit_sectors))  # beams, visit sectors, goal
+    assert (meta["forward_step"], meta["turn_step_deg"], meta["obs_size"]) == ("0.06", "8.0", obs_size)
     assert sim == Policy.load(default_model_path()).sim_config
     assert isinstance(load_policy(exported), OnnxPolicy)
 
@@ -168,6 +170,7 @@ def _with_metadata(src: Path, dst: Path, **changes: str) -> Path:
 def bad_files(exported: Path, tmp: Path) -> dict[str, tuple[Path, str]]:
     sim = json.loads({p.key: p.value for p in onnx.load(str(exported)).metadata_props}["sim_config"])
     sim["laser"]["num_beams"] = 90
+    sectors = sim["observation"].get("visit_sectors", 0)  # the visit memory's inputs, if any
     truncated = tmp / "truncated.onnx"
     truncated.write_bytes(exported.read_bytes()[: exported.stat().st_size // 2])
     renamed = tmp / "checkpoint.onnx"
@@ -179,8 +182,8 @@ def bad_files(exported: Path, tmp: Path) -> dict[str, tuple[Path, str]]:
         ),
         "graph disagrees": (
             _with_metadata(exported, tmp / "graph.onnx", sim_config=json.dumps(sim), num_beams="90",
-                           obs_size="93"),  # fmt: skip
-            "the graph reads 75 values, the contract's 90 beams",
+                           obs_size=str(observation_size(90, sectors))),  # fmt: skip
+            f"the graph reads {observation_size(72, sectors)} values, the contract's 90 beams",
         ),
         "truncated": (truncated, "not a readable ONNX model (truncated or corrupt"),
         "torch checkpoint": (renamed, "a torch checkpoint (zip archive) named .onnx"),

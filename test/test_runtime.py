@@ -9,15 +9,16 @@ import math
 import re
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from curinav_ros.core.config import ObservationConfig
 from curinav_ros.core.observation import make_observation
 from curinav_ros.core.robots import LaserMount
 from curinav_ros.core.scan_adapter import ScanAdapter
+from curinav_ros.core.visits import visit_memory
 from curinav_ros.core.world import FORWARD, TURN_LEFT, TURN_RIGHT
 from curinav_ros.runtime import Navigator, default_model_path
 
@@ -65,9 +66,13 @@ def test_the_observation_uses_the_models_encoding_and_range(nav: Navigator) -> N
     obs = nav.observation(ranges, amin, inc, 0.12, 12.0, pose, goal)
     adapter = ScanAdapter(nav.laser)
     adapted = adapter.adapt(ranges, amin, amin + inc * (len(ranges) - 1), inc, 0.12, 12.0).ranges
-    want = make_observation(adapted, pose, goal, 7.0, encoding=nav.sim_config.observation)
+    encoding = nav.sim_config.observation
+    memory = visit_memory(encoding)  # the visit memory's first pose, if the model has one
+    trail = None if memory is None else memory.observe(pose)[0]
+    want = make_observation(adapted, pose, goal, 7.0, encoding=encoding, visits=trail)
     np.testing.assert_array_equal(obs, want)
-    linear = make_observation(adapted, pose, goal, 7.0, encoding=ObservationConfig())
+    linear = make_observation(adapted, pose, goal, 7.0, encoding=replace(encoding, goal_encoding="linear"),
+                              visits=trail)  # fmt: skip
     assert obs[-3] != pytest.approx(linear[-3], abs=1e-3)
     assert nav.laser.max_range == 7.0 and float(obs[:-3].max()) <= 1.0
 
