@@ -17,7 +17,8 @@ from curinav_ros.resources import default_model_path
 
 
 def _generalist_config(init_from: str) -> TrainConfig:
-    config = load_train_config("generalist_icm_entropy")
+    """The shipped fine-tuning recipe: the bundled generalist's network and observation."""
+    config = load_train_config("finetune_generalist")
     return replace(config, run=replace(config.run, init_from=init_from))
 
 
