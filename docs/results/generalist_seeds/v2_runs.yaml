@@ -22,3 +22,8 @@ arms:
       heldout: docs/results/generalist_seeds/v2_entropy_s1/heldout/generalist_v2_entropy_s1_eval.json
       halls: docs/results/generalist_seeds/v2_entropy_s1/halls/generalist_v2_entropy_s1_eval.json
       lds01: docs/results/generalist_seeds/v2_entropy_s1/lds01/generalist_v2_entropy_s1_eval.json
+    2:  # docs/results/generalist_seeds/v2_entropy_s2/
+      maps: docs/results/generalist_seeds/v2_entropy_s2/generalist_v2_entropy_s2_eval.json
+      heldout: docs/results/generalist_seeds/v2_entropy_s2/heldout/generalist_v2_entropy_s2_eval.json
+      halls: docs/results/generalist_seeds/v2_entropy_s2/halls/generalist_v2_entropy_s2_eval.json
+      lds01: docs/results/generalist_seeds/v2_entropy_s2/lds01/generalist_v2_entropy_s2_eval.json
