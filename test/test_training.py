@@ -14,7 +14,7 @@ import torch
 import yaml
 
 from curinav_ros.cli.main import main
-from curinav_ros.core.config import ConfigError, SimConfig
+from curinav_ros.core.config import ConfigError, SimConfig, read_yaml
 from curinav_ros.learning.eval.evaluation import evaluate, generate_episodes
 from curinav_ros.learning.train.shared import build_shared
 from curinav_ros.learning.train.trainer import PROGRESS_FIELDS, Trainer, TrainingError
@@ -234,7 +234,6 @@ def test_a_config_with_a_budget_below_one_step_is_refused(tmp_path):
         Trainer(TrainConfig(), tmp_path / "run", total_env_steps=-5)
 
 
-
 def test_a_key_given_twice_is_refused_with_its_file_and_line(tmp_path):
     """Plain YAML keeps the last of two equal keys; a stray line would change a run unseen."""
     path = tmp_path / "twice.yaml"
@@ -246,6 +245,10 @@ def test_a_key_given_twice_is_refused_with_its_file_and_line(tmp_path):
     assert TrainConfig.from_yaml(path).variant == "a"
     for shipped in sorted((config_dir() / "train").glob("*.yaml")):
         TrainConfig.from_yaml(shipped)  # none of the bundled configs repeats a key
+    merged = tmp_path / "merged.yaml"  # a merge key's values may be overridden: not a repeat
+    merged.write_text("a: &x {lr: 1.0e-3, gamma: 0.9}\nb:\n  <<: *x\n  lr: 5.0e-4\n")
+    assert read_yaml(merged)["b"] == {"lr": 5.0e-4, "gamma": 0.9}
+
 
 PAPER_VARIANTS = {  # name: (entropy beta, ICM on, LSTM on), SPEC.md "Variants"
     "a3c_minus": (0.0, False, True),
