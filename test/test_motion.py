@@ -7,7 +7,7 @@ import math
 import pytest
 
 from curinav_ros.core.config import RobotConfig
-from curinav_ros.core.motion import VelocityRamp, covered_per_decision
+from curinav_ros.core.motion import VelocityRamp, covered_per_decision, ramp_fractions
 from curinav_ros.core.robots import Limits, load_profile
 
 LIM = Limits(
@@ -74,3 +74,18 @@ def test_the_elementwise_ramp_is_the_scalar_ramp() -> None:
         got = ramp_toward(current, target, accel, decel, limit, dt)
         want = [_ramp(c, t, accel, decel, limit, dt) for c, t in pairs]
         assert got.tolist() == want
+
+
+def test_ramp_fractions_are_the_time_to_a_decisions_speed_over_the_period() -> None:
+    """The Burger at its derived 3.67 Hz: 0.22 m/s at 2.5 m/s^2 takes 0.088 s of the 0.273 s
+    period, 0.51 rad/s at 3.2 rad/s^2 0.160 s; and the ramp simulated for that fraction
+    covers, from rest, what VelocityRamp covers in the first decision."""
+    profile = load_profile("turtlebot3_burger")
+    robot = RobotConfig()
+    rate = profile.max_decision_rate(robot)
+    linear, angular = ramp_fractions(profile.limits, robot, rate)
+    assert linear == pytest.approx(0.088 * rate, rel=1e-2) and linear == pytest.approx(0.32, abs=0.01)
+    assert angular == pytest.approx(0.16 * rate, rel=1e-2) and angular == pytest.approx(0.59, abs=0.01)
+    decision = [(robot.forward_step * rate, 0.0)]
+    ((distance, _),) = covered_per_decision(profile.limits, decision, rate, 1000 * rate)
+    assert distance == pytest.approx(robot.forward_step * (1 - linear / 2), rel=1e-3)  # the ramp's lost half

@@ -20,7 +20,9 @@ from curinav_ros.core.config import (
     SimConfig,
 )
 from curinav_ros.core.laser import cast_rays
+from curinav_ros.core.motion import covered_per_decision
 from curinav_ros.core.observation import make_observation
+from curinav_ros.core.robots import Limits
 from curinav_ros.core.scan_adapter import ScanAdapter, ScanAdapterConfig
 from curinav_ros.core.sensor import DRAWN_FIELDS, scanner_geometry
 from curinav_ros.core.sim import NavSim
@@ -198,6 +200,60 @@ def test_executed_steps_scatter_around_the_commanded_ones() -> None:
     assert turned.std() == pytest.approx(0.2 * turn, rel=0.2)
 
 
+@pytest.mark.parametrize(("linear", "angular"), [(0.32, 0.59), (1.5, 0.0)], ids=["burger", "slow-linear"])
+def test_ramped_steps_cover_what_a_ramping_base_covers_in_a_decision(linear: float, angular: float) -> None:
+    """Each step covers what core/motion's VelocityRamp, run at ramp_ticks control ticks per
+    decision from rest, covers in that decision (covered_per_decision, an independent plain-
+    Python integration): the speed carries over from step to step, into a turn as well."""
+    ticks = 5
+    cfg = fixed(linear_ramp=(linear, linear), angular_ramp=(angular, angular), ramp_ticks=ticks)
+    sim = NavSim("halls/hall_30x15", 1, cfg)
+    actions = [0, 0, 0, 1, 1, 0, 2, 0, 0, 1, 0, 0]
+    rate = 4.0  # any rate: the ramp is a fraction of the period
+    step, turn = sim.config.robot.forward_step, sim.config.robot.turn_step
+    period = 1.0 / rate
+    limits = Limits(
+        max_linear_velocity=step * rate, max_angular_velocity=turn * rate,
+        max_linear_acceleration=step * rate / (linear * period) if linear else 1e12,
+        max_linear_deceleration=step * rate / (linear * period) if linear else 1e12,
+        max_angular_acceleration=turn * rate / (angular * period) if angular else 1e12,
+        max_angular_deceleration=turn * rate / (angular * period) if angular else 1e12,
+    )  # fmt: skip
+    command = {0: (step * rate, 0.0), 1: (0.0, turn * rate), 2: (0.0, -turn * rate)}
+    expected = covered_per_decision(limits, [command[a] for a in actions], rate, rate * ticks)
+    sim.reset(seed=5)  # a start in the open hall, from which these 12 steps hit nothing
+    for action, (distance, angle) in zip(actions, expected, strict=True):
+        before = sim.pose[0].copy()
+        r = sim.step([action])
+        assert not (r.terminated[0] or r.truncated[0])
+        turned = (sim.pose[0, 2] - before[2] + math.pi) % (2 * math.pi) - math.pi
+        assert turned == pytest.approx(angle, abs=1e-9)
+        assert np.hypot(*(sim.pose[0, :2] - before[:2])) == pytest.approx(distance, abs=1e-9)
+    first, _ = expected[0]
+    assert first < step if linear else first == pytest.approx(step)  # from rest: short of a full step
+    assert expected[3][0] > 0.0  # a turn right after driving still drives on
+
+
+def test_ramps_off_draw_nothing_and_new_episodes_start_at_rest() -> None:
+    cfg = randomized()
+    assert not cfg.randomization.ramped
+    ramped = randomized(linear_ramp=(0.2, 0.4), angular_ramp=(0.3, 0.6))
+    sim = NavSim("map3", 4, ramped)
+    sim.reset(seed=9)
+    ramp = sim.randomized.ramp
+    assert ((ramp[:, 0] >= 0.2) & (ramp[:, 0] <= 0.4)).all()
+    assert ((ramp[:, 1] >= 0.3) & (ramp[:, 1] <= 0.6)).all()
+    assert (sim.randomized.speed == 0.0).all()
+    # The draws of everything else are those of the same config without ramps.
+    plain = NavSim("map3", 4, cfg)
+    plain.reset(seed=9)
+    np.testing.assert_array_equal(plain.randomized.draws, sim.randomized.draws)
+    sim.step(np.zeros(4, dtype=np.int64))
+    assert (sim.randomized.speed[:, 0] > 0.0).all()
+    sim.randomized.start(1)
+    assert (sim.randomized.speed[1] == 0.0).all() and sim.randomized.speed[0, 0] > 0.0
+
+
 def test_deterministic_by_seed_and_robot_i_is_a_one_robot_sim_seeded_s_plus_i() -> None:
     cfg = randomized()
     a, b = run(NavSim("map3", 3, cfg), 40, seed=9), run(NavSim("map3", 3, cfg), 40, seed=9)
@@ -281,6 +337,9 @@ def test_lds01_preset_is_the_datasheet_scanner() -> None:
         ({"scanner": {"num_readings": 360}}, "scanner"),
         ({"scanner": {"no_return": "max"}}, "no_return"),
         ({"scanner": {"range_min": 4.0}}, "range_min"),
+        ({"linear_ramp": [0.5, 0.2]}, "linear_ramp"),
+        ({"angular_ramp": [-0.1, 0.2]}, "angular_ramp"),
+        ({"ramp_ticks": 0}, "ramp_ticks"),
     ],
 )
 def test_bad_randomization_fields_are_named(fields: dict, message: str) -> None:

@@ -182,6 +182,21 @@ class RandomizationConfig:
     # the std drawn per episode in these ranges.
     forward_noise: tuple[float, float] = (0.0, 0.1)
     turn_noise: tuple[float, float] = (0.0, 0.1)
+    # Ramped motion, the step mode's stand-in for continuous time: the time a base takes
+    # to reach a decision's speed from rest, as a fraction of the decision period, linear
+    # and angular, drawn per episode; a step then covers what such a base covers in one
+    # period (core/motion.py's ramp, ramp_ticks control ticks per decision), the speed
+    # carried from step to step. (0, 0): the exact steps (the paper's, and the default).
+    # The TurtleBot3 Burger at policy_node's derived 3.67 Hz: 0.32 and 0.59 (0.22 m/s at
+    # 2.5 m/s^2, 0.51 rad/s at 3.2 rad/s^2; config/robots/turtlebot3_burger.yaml).
+    linear_ramp: tuple[float, float] = (0.0, 0.0)
+    angular_ramp: tuple[float, float] = (0.0, 0.0)
+    ramp_ticks: int = 5
+
+    @property
+    def ramped(self) -> bool:
+        """Whether a step is ramped (either ramp range above 0)."""
+        return self.linear_ramp[1] > 0.0 or self.angular_ramp[1] > 0.0
 
     def ranges(self) -> dict[str, tuple[float, float]]:
         """The drawn (lo, hi) pairs by field name."""
@@ -322,6 +337,8 @@ class SimConfig:
                 )
         if sc.max_hold_scans < 0:
             raise ConfigError(f"{name}.scanner.max_hold_scans: must be >= 0, got {sc.max_hold_scans!r}")
+        if rz.ramp_ticks < 1:
+            raise ConfigError(f"{name}.ramp_ticks: must be >= 1, got {rz.ramp_ticks!r}")
 
     @classmethod
     def from_yaml(cls, path: str | Path) -> SimConfig:

@@ -16,14 +16,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from curinav_ros.core.config import RobotConfig
 from curinav_ros.core.robots import Limits
 
 
 def ramp_toward(
     current: np.ndarray | float,
     target: np.ndarray | float,
-    accel: float,
-    decel: float,
+    accel: np.ndarray | float,
+    decel: np.ndarray | float,
     limit: float,
     dt: float,
 ) -> np.ndarray:
@@ -94,3 +95,13 @@ def covered_per_decision(
             t0 = t_split
         k += 1
     return [(d, a) for d, a in covered]
+
+
+def ramp_fractions(limits: Limits, robot: RobotConfig, rate_hz: float) -> tuple[float, float]:
+    """(linear, angular) time a base with ``limits`` takes to reach one decision's speed from
+    rest at ``rate_hz`` decisions per second, as a fraction of the decision period: what
+    ``RandomizationConfig.linear_ramp`` / ``angular_ramp`` stand for (speeding up; a slower
+    deceleration is not modelled)."""
+    linear = robot.forward_step * rate_hz / limits.max_linear_acceleration
+    angular = robot.turn_step * rate_hz / limits.max_angular_acceleration
+    return linear * rate_hz, angular * rate_hz

@@ -17,6 +17,13 @@ order (the episode's draws when it starts, then per step the motion noise and
 the scan's noise and drops), so a run is a function of its seeds and robot i
 of a B-robot simulator matches a 1-robot simulator seeded with s + i.
 
+Ramped motion (``linear_ramp`` / ``angular_ramp`` above 0) stands in for continuous
+time: a step no longer executes the action's exact 0.06 m or 8 degrees but what a base
+ramping toward it within its acceleration covers in one decision period, from the speed
+the previous step left (``core/motion.ramp_toward``). Its two draws come after the
+episode's others, and only when a ramp range is above 0, so the noise streams of a
+config without it are unchanged.
+
 Imports neither rclpy nor torch.
 """
 
@@ -29,6 +36,7 @@ import numpy as np
 
 from curinav_ros.core.config import RandomizationConfig, SimConfig
 from curinav_ros.core.laser import cast_rays
+from curinav_ros.core.motion import ramp_toward
 from curinav_ros.core.scan_adapter import ScanAdapter, ScanAdapterConfig, ScanMemory
 from curinav_ros.core.world import World
 
@@ -93,6 +101,12 @@ class RandomizedRobots:
         hi = np.array([self.rz.ranges()[f][1] for f in DRAWN_FIELDS])
         self._lo, self._hi = lo, hi
         self.draws = np.zeros((b, len(DRAWN_FIELDS)))  # this episode's values per robot
+        # Ramped motion: this episode's (linear, angular) ramp per robot, and the speed the
+        # last step left, in units of the action's step per decision period (1 = nominal).
+        self.ramp = np.zeros((b, 2))
+        self.speed = np.zeros((b, 2))
+        self._ramp_lo = np.array([self.rz.linear_ramp[0], self.rz.angular_ramp[0]])
+        self._ramp_hi = np.array([self.rz.linear_ramp[1], self.rz.angular_ramp[1]])
         self.range_max = np.full(b, np.float32(lo[0]))  # float32, the LaserScan's range_max
         self.raw = np.zeros((b, n), dtype=np.float32)  # the last LaserScan readings per robot
 
@@ -114,15 +128,41 @@ class RandomizedRobots:
         self.draws[i] = self.rngs[i].uniform(self._lo, self._hi)
         self.range_max[i] = np.float32(self.draws[i, 0])
         self.memory.reset(np.array([i]))
+        if self.rz.ramped:  # the robot starts at rest
+            self.ramp[i] = self.rngs[i].uniform(self._ramp_lo, self._ramp_hi)
+            self.speed[i] = 0.0
 
     def motion(
         self, forward: np.ndarray, turn: np.ndarray, robots: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
         """The executed (forward m, turn rad) of the commanded ones, per listed robot."""
+        if self.rz.ramped:
+            forward, turn = self._ramped(forward, turn, robots)
         eps = np.array([self.rngs[i].standard_normal(2) for i in robots.tolist()]).reshape(-1, 2)
         f_std = self.field("forward_noise")[robots]
         t_std = self.field("turn_noise")[robots]
         return forward * (1.0 + f_std * eps[:, 0]), turn * (1.0 + t_std * eps[:, 1])
+
+    def _ramped(
+        self, forward: np.ndarray, turn: np.ndarray, robots: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """What one decision period covers when each robot's speed ramps toward the command:
+        ``ramp_ticks`` control ticks, each moving the speed by at most 1 / (ramp x ticks) of
+        the nominal speed (a ramp of 0 reaches it at once), the speed of a tick held until
+        the next; the speed at the end is the next step's start."""
+        robot = self.config.robot
+        unit = np.array([robot.forward_step, robot.turn_step])
+        target = np.stack([forward, turn], axis=1) / unit
+        ticks = int(self.rz.ramp_ticks)
+        ramp = self.ramp[robots]
+        accel = np.divide(1.0, ramp, out=np.full_like(ramp, np.inf), where=ramp > 0.0)
+        speed = self.speed[robots]
+        covered = np.zeros_like(speed)
+        for _ in range(ticks):
+            speed = ramp_toward(speed, target, accel, accel, np.inf, 1.0 / ticks)
+            covered += speed / ticks
+        self.speed[robots] = speed
+        return covered[:, 0] * unit[0], covered[:, 1] * unit[1]
 
     def scan(self, world: World, pose: np.ndarray, robots: np.ndarray) -> np.ndarray:
         """The model's ranges (k, num_beams) of the listed robots at ``pose`` (k, 3): each
