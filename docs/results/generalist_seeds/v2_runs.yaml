@@ -32,3 +32,8 @@ arms:
       heldout: docs/results/generalist_seeds/v2_entropy_s2/heldout/generalist_v2_entropy_s2_eval.json
       halls: docs/results/generalist_seeds/v2_entropy_s2/halls/generalist_v2_entropy_s2_eval.json
       lds01: docs/results/generalist_seeds/v2_entropy_s2/lds01/generalist_v2_entropy_s2_eval.json
+    3:  # docs/results/generalist_seeds/v2_entropy_s3/
+      maps: docs/results/generalist_seeds/v2_entropy_s3/generalist_v2_entropy_s3_eval.json
+      heldout: docs/results/generalist_seeds/v2_entropy_s3/heldout/generalist_v2_entropy_s3_eval.json
+      halls: docs/results/generalist_seeds/v2_entropy_s3/halls/generalist_v2_entropy_s3_eval.json
+      lds01: docs/results/generalist_seeds/v2_entropy_s3/lds01/generalist_v2_entropy_s3_eval.json
