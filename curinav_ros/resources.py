@@ -16,9 +16,9 @@ PACKAGE = "curinav_ros"
 
 # The bundled policies (curinav_ros/models/, inside the Python package; README
 # "Which model to use"): the generalist, trained on generated floor plans with
-# sensor and body randomization (config/train/generalist_icm_entropy.yaml), for
-# buildings it has never seen; the Map1 policy, trained on map1 alone, for the
-# paper's protocol.
+# sensor and body randomization, 64 LSTM cells and the visit memory
+# (config/train/generalist_v2_icm_entropy.yaml), for buildings it has never
+# seen; the Map1 policy, trained on map1 alone, for the paper's protocol.
 GENERALIST_MODEL = "generalist_icm_entropy.pt"
 MAP1_MODEL = "map1_icm_entropy.pt"
 DEFAULT_MODEL = GENERALIST_MODEL

@@ -25,6 +25,7 @@ from curinav_ros.core.frames import FrameError, Pose2D, planar_transform
 from curinav_ros.core.observation import make_observation
 from curinav_ros.core.robots import LaserMount
 from curinav_ros.core.scan_adapter import ScanAdapter
+from curinav_ros.core.visits import visit_memory
 from curinav_ros.model.checkpoint import save_random_policy
 from curinav_ros.resources import default_model_path
 from curinav_ros.ros import messages as m
@@ -183,8 +184,10 @@ def policy_commands(
     velocity = {0: (robot_cfg.forward_step * RATE, 0.0), 1: (0.0, robot_cfg.turn_step * RATE),
                 2: (0.0, -robot_cfg.turn_step * RATE)}
     adapter = ScanAdapter(ref.sim_config.laser)
+    trail = visit_memory(ref.sim_config.observation)  # a model with the visit memory: its trail from the goal on
+    visits = None if trail is None else trail.observe(pose)[0]  # the pose held still: the same values each period
     obs = make_observation(adapter.adapt(*m.scan_fields(as_received(scan))).ranges, pose, np.asarray(goal),
-                           ref.sim_config.laser.max_range, encoding=ref.sim_config.observation)
+                           ref.sim_config.laser.max_range, encoding=ref.sim_config.observation, visits=visits)
     return [velocity[ref.act(obs)] for _ in range(n)]
 
 
@@ -230,6 +233,7 @@ def test_command_is_the_policy_action_on_the_adapted_scan(
     ref.reset()
     laser = ref.sim_config.laser
     adapter = ScanAdapter(laser)
+    trail = visit_memory(ref.sim_config.observation)  # the trail of the poses the node is sent
     robot_cfg = ref.sim_config.robot
     velocity = {
         0: (robot_cfg.forward_step * RATE, 0.0),
@@ -254,9 +258,10 @@ def test_command_is_the_policy_action_on_the_adapted_scan(
         assert len(robot.cmds) == n + 1, proc.log()
         got.append(command(robot.cmds[n]))
         adapted = adapter.adapt(*m.scan_fields(as_received(scan)))
+        visits = None if trail is None else trail.observe(m.pose_from_odom(odom))[0]
         obs = make_observation(
             adapted.ranges, m.pose_from_odom(odom), np.asarray(goal), laser.max_range,
-            encoding=ref.sim_config.observation,
+            encoding=ref.sim_config.observation, visits=visits,
         )
         expected.append(velocity[ref.act(obs)])
     lis.spin_for(0.3)
@@ -268,7 +273,8 @@ def test_command_is_the_policy_action_on_the_adapted_scan(
 
 def test_narrow_scanner_warns_and_still_drives(start: Callable[..., Started]) -> None:
     lis, robot, proc = start(scan_timeout=60.0, model="")
-    driven_like_the_policy(robot, proc, default_model_path(), scan_msg(241, 120.0, 1.0))
+    # readings (seeded by the stamp) on which the bundled policy's sequence has more than one action
+    driven_like_the_policy(robot, proc, default_model_path(), scan_msg(241, 120.0, 1.5))
     assert proc.wait_log("covers only", 10.0), proc.log()
     assert "the missing sector is treated as unknown" in proc.log()
 

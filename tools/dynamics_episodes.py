@@ -17,7 +17,7 @@ from curinav_ros.learning.eval.dynamics import LoopSettings, evaluate_dynamics
 from curinav_ros.learning.eval.episodes import stored_geodesics
 from curinav_ros.learning.eval.report import evaluation_config, evaluation_episodes, load_model
 
-MODEL = "curinav_ros/models/generalist_icm_entropy.pt"
+MODEL = "docs/results/generalization/generalist/generalist_icm_entropy.pt"
 
 
 def main() -> None:

@@ -1,7 +1,8 @@
 # Fine-tuning the shipped generalist on one floor plan (a robot's own building):
 #   curinav train --config finetune_generalist --map MY_MAP.yaml --out runs/my_floor_ft
-# The generalist's settings (generalist_icm_entropy.yaml: network, ICM, randomization,
-# goals by geodesic distance up to 15 m, the step caps), with these changes:
+# The generalist's settings (generalist_v2_icm_entropy.yaml: network with 64 LSTM
+# cells and the 8-sector visit memory, ICM, randomization with the pooled 1-deg
+# scanner, goals by geodesic distance up to 30 m, the step caps), with these changes:
 #   run.init_from generalist_icm_entropy: the run starts from the bundled generalist's
 #     weights (its ICM, not shipped, starts from network.init); optimizer and counters
 #     start afresh.
@@ -14,6 +15,7 @@
 variant: finetune_generalist
 network:
   use_lstm: true
+  lstm_cells: 64
   laser_gain: 1.0
   feature_norm: true
 a3c:
@@ -57,9 +59,14 @@ curriculum:
 sim:
   task:
     max_steps_train: 1000
-    goal_distance_max: 15.0
+    goal_distance_max: 30.0
     step_cap_per_geodesic: 2.5
   observation:
     goal_encoding: log
+    visit_sectors: 8
   randomization:
     enabled: true
+    scanner:
+      num_readings: 185
+      fov_deg: 184.0
+      range_min: 0.12

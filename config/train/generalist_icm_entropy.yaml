@@ -1,9 +1,11 @@
 # ICM+Entropy with LSTM, trained for buildings it has never seen (issue 7): the
 # learning settings of icm_entropy_fast.yaml on a stream of generated floor
 # plans, with long goals, a goal-range curriculum and sensor and body
-# randomization. The model this trains ships as
-# curinav_ros/models/generalist_icm_entropy.pt; generalist_entropy.yaml is the
-# same run without the ICM (the paper's claim, tested on our maps).
+# randomization. The model this trained, the first generalist, shipped until
+# generalist v2 (generalist_v2_icm_entropy.yaml) replaced it; it is kept at
+# docs/results/generalization/generalist/generalist_icm_entropy.pt.
+# generalist_entropy.yaml is the same run without the ICM (the paper's claim,
+# tested on our maps).
 #   run.maps: the three generator families (core/floorplan.py) in sizes from
 #     rooms of 8 x 6 m to halls of 40 x 30 m, with clutter, half of the halls in
 #     the SLAM-map look, plus map1 (the paper's training map). Generator seeds

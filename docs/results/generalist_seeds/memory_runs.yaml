@@ -7,8 +7,8 @@
 title: "Memory: the generalist recipe with 16 LSTM cells, 64 cells, and 64 cells with the visit memory (ICM+Entropy), over seeds"
 arms:
   lstm16:  # config/train/generalist_icm_entropy.yaml (the same runs as runs.yaml's icm_entropy)
-    1:  # the shipped generalist, curinav_ros/models/generalist_icm_entropy.pt
-      maps: docs/results/generalist_icm_entropy_eval.json
+    1:  # the first generalist, docs/results/generalization/generalist/generalist_icm_entropy.pt
+      maps: docs/results/generalization/generalist/generalist_icm_entropy_eval.json
       heldout: docs/results/generalization/generalist/heldout/generalist_icm_entropy_eval.json
       halls: docs/results/generalization/generalist/halls/generalist_icm_entropy_eval.json
       lds01: docs/results/generalization/generalist/lds01/generalist_icm_entropy_eval.json

@@ -4,8 +4,8 @@
 title: "The generalist recipe: ICM+Entropy against Entropy only, over seeds"
 arms:
   icm_entropy:  # config/train/generalist_icm_entropy.yaml
-    1:  # the shipped generalist, curinav_ros/models/generalist_icm_entropy.pt
-      maps: docs/results/generalist_icm_entropy_eval.json
+    1:  # the first generalist, docs/results/generalization/generalist/generalist_icm_entropy.pt
+      maps: docs/results/generalization/generalist/generalist_icm_entropy_eval.json
       heldout: docs/results/generalization/generalist/heldout/generalist_icm_entropy_eval.json
       halls: docs/results/generalization/generalist/halls/generalist_icm_entropy_eval.json
       lds01: docs/results/generalization/generalist/lds01/generalist_icm_entropy_eval.json
