@@ -184,8 +184,10 @@ def policy_commands(
     velocity = {0: (robot_cfg.forward_step * RATE, 0.0), 1: (0.0, robot_cfg.turn_step * RATE),
                 2: (0.0, -robot_cfg.turn_step * RATE)}
     adapter = ScanAdapter(ref.sim_config.laser)
-    trail = visit_memory(ref.sim_config.observation)  # a model with the visit memory: its trail from the goal on
-    visits = None if trail is None else trail.observe(pose)[0]  # the pose held still: the same values each period
+    # A model with the visit memory: its trail from the goal on; the pose held still gives the same
+    # values every period.
+    trail = visit_memory(ref.sim_config.observation)
+    visits = None if trail is None else trail.observe(pose)[0]
     obs = make_observation(adapter.adapt(*m.scan_fields(as_received(scan))).ranges, pose, np.asarray(goal),
                            ref.sim_config.laser.max_range, encoding=ref.sim_config.observation, visits=visits)
     return [velocity[ref.act(obs)] for _ in range(n)]

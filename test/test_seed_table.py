@@ -44,7 +44,12 @@ def test_the_committed_index_gives_the_committed_reports_numbers(capsys) -> None
 
 @pytest.mark.parametrize(
     "index, table",
-    [("runs", "table"), ("memory_runs", "memory_table"), ("v2_runs", "v2_table"), ("default_runs", "default_table")],
+    [
+        ("runs", "table"),
+        ("memory_runs", "memory_table"),
+        ("v2_runs", "v2_table"),
+        ("default_runs", "default_table"),
+    ],
 )
 def test_each_committed_table_is_what_its_index_gives(index: str, table: str) -> None:
     folder = INDEX.parent
