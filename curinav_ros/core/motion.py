@@ -102,6 +102,7 @@ def ramp_fractions(limits: Limits, robot: RobotConfig, rate_hz: float) -> tuple[
     rest at ``rate_hz`` decisions per second, as a fraction of the decision period: what
     ``RandomizationConfig.linear_ramp`` / ``angular_ramp`` stand for (speeding up; a slower
     deceleration is not modelled)."""
-    linear = robot.forward_step * rate_hz / limits.max_linear_acceleration
-    angular = robot.turn_step * rate_hz / limits.max_angular_acceleration
-    return linear * rate_hz, angular * rate_hz
+    period = 1.0 / rate_hz
+    linear_s = robot.forward_step * rate_hz / limits.max_linear_acceleration  # time to the speed
+    angular_s = robot.turn_step * rate_hz / limits.max_angular_acceleration
+    return linear_s / period, angular_s / period
